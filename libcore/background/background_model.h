@@ -1,0 +1,94 @@
+// Colour background subtraction by chromaticity and brightness (DESIGN.md §1.6).
+#pragma once
+
+#include <cstdint>
+
+#include <opencv2/core.hpp>
+
+namespace mocap {
+
+/// Options of BackgroundModel. Defaults suit 8-bit video at 320×240.
+struct BackgroundOptions {
+  /// Frames collected before the model is estimated (a per-pixel median, so people who move
+  /// through the learning frames do not end up in the background).
+  int learn_frames = 30;
+  /// Mahalanobis distance above which a pixel's chromaticity, or its brightening, makes it
+  /// foreground.
+  double threshold = 3.5;
+  /// Lowest brightness ratio (observed / background) a shadow can have; a pixel of the
+  /// background's hue that is darker still is foreground (dark clothes on a grey floor).
+  double shadow_min = 0.45;
+  /// Per-frame rate at which background pixels are blended into the model; 0 freezes it.
+  double adapt_rate = 0.01;
+  /// Standard deviation of each 8-bit channel's noise; floors the learnt variances and lets
+  /// chromaticity count for less in dark pixels, where it is mostly noise.
+  double sensor_noise = 2.5;
+  /// Smallest chromaticity standard deviation of a pixel (r and g are in 0..1).
+  double min_chroma_sigma = 0.006;
+  /// Divide out a brightness change of the whole image (a cloud, auto exposure) before the
+  /// brightness test, so it is not taken for foreground.
+  bool compensate_gain = true;
+
+  bool Check() const;
+};
+
+/// What a pixel is, for BackgroundModel::classify.
+enum class PixelClass : std::uint8_t { kBackground = 0, kShadow = 1, kForeground = 2 };
+
+/// A Gaussian per pixel over chromaticity (r, g) = (R, G) / (R + G + B) and over brightness
+/// S = R + G + B. A pixel is foreground when
+///   - its chromaticity is more than `threshold` (Mahalanobis) from the background's, or
+///   - it is brighter than the background by more than `threshold` standard deviations, or
+///   - it has the background's hue but is darker than `shadow_min` times its brightness;
+/// it is a shadow when it has the background's hue and is darker, but not that dark.
+/// Chromaticity alone (the paper) misses a person in clothes of the background's hue; the
+/// brightness terms catch them while keeping cast shadows out of the silhouette.
+class BackgroundModel {
+ public:
+  /// A model for BGR images (CV_8UC3) of `size`.
+  BackgroundModel(cv::Size size, const BackgroundOptions& options);
+
+  cv::Size size() const { return size_; }
+  const BackgroundOptions& options() const { return options_; }
+  /// Changes the thresholds and the adaptation rate; learn_frames applies to the next learning.
+  void setOptions(const BackgroundOptions& options);
+
+  bool learned() const { return learned_; }
+  int framesCollected() const { return static_cast<int>(learning_.size()); }
+
+  /// Adds a frame to the learning set; when learn_frames are in, estimates the model from them
+  /// (per-pixel median and MAD, then mean and variance of the inliers) and frees them.
+  void addLearningFrame(const cv::Mat& bgr);
+  /// Sets the model from one image of the empty scene; the variances come from the noise model.
+  void learnFromImage(const cv::Mat& bgr);
+  /// Forgets the model; learning starts again.
+  void reset();
+
+  /// Classifies every pixel of `bgr` into `classes` (CV_8U, PixelClass values). Requires learned().
+  void classify(const cv::Mat& bgr, cv::Mat& classes);
+  /// Blends `bgr` into the model where `classes` says background.
+  void adapt(const cv::Mat& bgr, const cv::Mat& classes);
+
+  /// The global brightness gain divided out by the last classify() (1 when not compensating).
+  double lastGain() const { return gain_; }
+
+ private:
+  struct Pixel {
+    float r, g, s;              // means
+    float var_r, var_g, var_s;  // variances
+  };
+
+  void estimateFromLearningSet();
+  double estimateGain(const cv::Mat& bgr) const;
+  float chromaFloor() const;
+  float brightnessFloor() const;
+
+  cv::Size size_;
+  BackgroundOptions options_;
+  std::vector<Pixel> pixels_;
+  std::vector<cv::Mat> learning_;
+  bool learned_ = false;
+  double gain_ = 1.0;
+};
+
+}  // namespace mocap

@@ -1,0 +1,247 @@
+#include "background/background_model.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include "check_main.h"
+
+using namespace mocap;
+
+namespace {
+
+const cv::Size kSize(160, 120);
+
+// A scene of grass (top) and grey road (bottom) with some texture.
+cv::Mat makeBackground() {
+  cv::Mat bg(kSize, CV_8UC3);
+  cv::RNG rng(7);
+  for (int y = 0; y < kSize.height; ++y)
+    for (int x = 0; x < kSize.width; ++x) {
+      const int t = rng.uniform(-12, 12);
+      if (y < kSize.height / 2)
+        bg.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(40 + t),
+                                           cv::saturate_cast<uchar>(150 + t),
+                                           cv::saturate_cast<uchar>(70 + t));
+      else
+        bg.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(128 + t),
+                                           cv::saturate_cast<uchar>(126 + t),
+                                           cv::saturate_cast<uchar>(122 + t));
+    }
+  return bg;
+}
+
+// The scene as a camera sees it: sensor noise of σ = 2 on each channel.
+cv::Mat withNoise(const cv::Mat& img, cv::RNG& rng) {
+  cv::Mat noise(img.size(), CV_16SC3);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 2);
+  cv::Mat out;
+  cv::Mat img16;
+  img.convertTo(img16, CV_16SC3);
+  cv::add(img16, noise, img16);
+  img16.convertTo(out, CV_8UC3);
+  return out;
+}
+
+BackgroundModel learnt(const cv::Mat& bg, cv::RNG& rng, BackgroundOptions options = {}) {
+  options.learn_frames = 20;
+  BackgroundModel model(kSize, options);
+  for (int i = 0; i < options.learn_frames; ++i) model.addLearningFrame(withNoise(bg, rng));
+  ck_assert(model.learned());
+  return model;
+}
+
+double fraction(const cv::Mat& classes, const cv::Rect& r, PixelClass c) {
+  cv::Mat hit;
+  cv::compare(classes(r), static_cast<int>(c), hit, cv::CMP_EQ);
+  return cv::countNonZero(hit) / static_cast<double>(r.area());
+}
+
+// Foreground fraction outside the given rectangles.
+double falseForeground(const cv::Mat& classes, std::initializer_list<cv::Rect> objects) {
+  cv::Mat fg;
+  cv::compare(classes, static_cast<int>(PixelClass::kForeground), fg, cv::CMP_EQ);
+  for (const cv::Rect& r : objects) fg(r).setTo(0);
+  int others = kSize.area();
+  for (const cv::Rect& r : objects) others -= r.area();
+  return cv::countNonZero(fg) / static_cast<double>(others);
+}
+
+}  // namespace
+
+START_TEST(test_separates_person_from_background_and_shadow) {
+  cv::RNG rng(1);
+  const cv::Mat bg = makeBackground();
+  BackgroundModel model = learnt(bg, rng);
+
+  cv::Mat scene = bg.clone();
+  const cv::Rect shirt(20, 70, 20, 20);      // red shirt on the road: another hue
+  const cv::Rect dark(50, 70, 20, 20);       // near-black trousers: the road's hue, much darker
+  const cv::Rect bright(80, 70, 20, 20);     // white shirt: the road's hue, brighter
+  const cv::Rect shadow(110, 40, 40, 40);    // a cast shadow over grass and road
+  const cv::Rect green(20, 20, 20, 20);      // a green jacket on grass: the grass's hue, darker
+  scene(shirt).setTo(cv::Scalar(40, 40, 200));
+  scene(dark).setTo(cv::Scalar(35, 35, 33));
+  scene(bright).setTo(cv::Scalar(225, 223, 220));
+  scene(green).setTo(cv::Scalar(10, 45, 20));
+  cv::Mat shaded;
+  bg(shadow).convertTo(shaded, CV_8UC3, 0.6);
+  shaded.copyTo(scene(shadow));
+
+  cv::Mat classes;
+  model.classify(withNoise(scene, rng), classes);
+  ck_assert_msg(fraction(classes, shirt, PixelClass::kForeground) > 0.99, "red shirt");
+  ck_assert_msg(fraction(classes, dark, PixelClass::kForeground) > 0.99, "dark trousers");
+  ck_assert_msg(fraction(classes, bright, PixelClass::kForeground) > 0.99, "white shirt");
+  ck_assert_msg(fraction(classes, green, PixelClass::kForeground) > 0.99, "green jacket");
+  const double shadow_fg = fraction(classes, shadow, PixelClass::kForeground);
+  ck_assert_msg(shadow_fg < 0.01, "shadow taken for foreground: %.3f", shadow_fg);
+  ck_assert_msg(fraction(classes, shadow, PixelClass::kShadow) > 0.95, "shadow not labelled");
+  const double false_fg = falseForeground(classes, {shirt, dark, bright, green, shadow});
+  ck_assert_msg(false_fg < 0.005, "background taken for foreground: %.4f", false_fg);
+}
+END_TEST
+
+// Chromaticity alone (the paper's model) misses the dark trousers: our brightness term is what
+// finds them. Shows that the test above can fail.
+START_TEST(test_chromaticity_alone_misses_same_hue_clothes) {
+  cv::RNG rng(2);
+  const cv::Mat bg = makeBackground();
+  BackgroundOptions options;
+  options.shadow_min = 0.0;  // every darkening is a shadow
+  BackgroundModel model = learnt(bg, rng, options);
+  cv::Mat scene = bg.clone();
+  const cv::Rect dark(50, 70, 20, 20);
+  scene(dark).setTo(cv::Scalar(35, 35, 33));
+  cv::Mat classes;
+  model.classify(withNoise(scene, rng), classes);
+  ck_assert(fraction(classes, dark, PixelClass::kForeground) < 0.2);
+}
+END_TEST
+
+START_TEST(test_learning_ignores_people_walking_through) {
+  cv::RNG rng(3);
+  const cv::Mat bg = makeBackground();
+  BackgroundOptions options;
+  options.learn_frames = 25;
+  BackgroundModel model(kSize, options);
+  // A person 16 px wide walks 6 px a frame across the whole scene while the model learns:
+  // no pixel is covered in more than 3 of the 25 frames.
+  for (int i = 0; i < options.learn_frames; ++i) {
+    cv::Mat frame = bg.clone();
+    cv::rectangle(frame, cv::Rect(i * 6 - 8, 30, 16, 70), cv::Scalar(60, 20, 180), cv::FILLED);
+    model.addLearningFrame(withNoise(frame, rng));
+  }
+  ck_assert(model.learned());
+  cv::Mat classes;
+  model.classify(withNoise(bg, rng), classes);
+  const double false_fg = falseForeground(classes, {});
+  ck_assert_msg(false_fg < 0.005, "the walker was learnt into the background: %.4f", false_fg);
+
+  cv::Mat scene = bg.clone();
+  const cv::Rect person(60, 30, 16, 70);
+  scene(person).setTo(cv::Scalar(60, 20, 180));
+  model.classify(withNoise(scene, rng), classes);
+  ck_assert(fraction(classes, person, PixelClass::kForeground) > 0.99);
+}
+END_TEST
+
+START_TEST(test_global_brightness_change_is_not_foreground) {
+  cv::RNG rng(4);
+  const cv::Mat bg = makeBackground();
+  cv::Mat brighter;
+  bg.convertTo(brighter, CV_8UC3, 1.2);
+
+  BackgroundModel model = learnt(bg, rng);
+  cv::Mat classes;
+  model.classify(withNoise(brighter, rng), classes);
+  ck_assert_msg(falseForeground(classes, {}) < 0.01, "gain not compensated: %.3f",
+                falseForeground(classes, {}));
+  ck_assert(model.lastGain() > 1.15 && model.lastGain() < 1.25);
+
+  BackgroundOptions fixed;
+  fixed.compensate_gain = false;
+  BackgroundModel plain = learnt(bg, rng, fixed);
+  plain.classify(withNoise(brighter, rng), classes);
+  ck_assert(falseForeground(classes, {}) > 0.5);
+}
+END_TEST
+
+START_TEST(test_learn_from_one_image) {
+  cv::RNG rng(5);
+  const cv::Mat bg = makeBackground();
+  BackgroundModel model(kSize, BackgroundOptions{});
+  model.learnFromImage(bg);
+  ck_assert(model.learned());
+  cv::Mat scene = bg.clone();
+  const cv::Rect person(60, 30, 16, 70);
+  scene(person).setTo(cv::Scalar(60, 20, 180));
+  cv::Mat classes;
+  model.classify(withNoise(scene, rng), classes);
+  ck_assert(fraction(classes, person, PixelClass::kForeground) > 0.99);
+  ck_assert(falseForeground(classes, {person}) < 0.01);
+}
+END_TEST
+
+START_TEST(test_adapts_to_background_but_not_to_a_still_person) {
+  cv::RNG rng(6);
+  const cv::Mat bg = makeBackground();
+  BackgroundOptions options;
+  options.adapt_rate = 0.05;
+  BackgroundModel model = learnt(bg, rng, options);
+
+  // The road slowly turns warmer (a lamp), and a person stands still on it.
+  const cv::Rect road(0, 60, 160, 60);
+  const cv::Rect person(60, 70, 16, 40);
+  cv::Mat classes;
+  cv::Mat scene = bg.clone();
+  for (int i = 0; i < 120; ++i) {
+    const double k = std::min(1.0, i / 60.0);
+    cv::Mat warm;
+    bg(road).convertTo(warm, CV_8UC3);
+    cv::add(warm, cv::Scalar(-8 * k, 0, 14 * k), warm);
+    warm.copyTo(scene(road));
+    scene(person).setTo(cv::Scalar(60, 20, 180));
+    model.classify(withNoise(scene, rng), classes);
+    model.adapt(withNoise(scene, rng), classes);
+  }
+  ck_assert(fraction(classes, person, PixelClass::kForeground) > 0.99);
+  ck_assert_msg(falseForeground(classes, {person}) < 0.01, "did not adapt: %.3f",
+                falseForeground(classes, {person}));
+
+  // Frozen, the same change stays foreground.
+  BackgroundOptions frozen;
+  frozen.adapt_rate = 0.0;
+  BackgroundModel still = learnt(bg, rng, frozen);
+  still.classify(withNoise(scene, rng), classes);
+  ck_assert(fraction(classes, road, PixelClass::kForeground) > 0.5);
+}
+END_TEST
+
+START_TEST(test_rejects_bad_options) {
+  BackgroundOptions bad;
+  bad.threshold = -1;
+  ck_assert(!bad.Check());
+  bool thrown = false;
+  try {
+    BackgroundModel model(kSize, bad);
+  } catch (const std::invalid_argument&) {
+    thrown = true;
+  }
+  ck_assert(thrown);
+}
+END_TEST
+
+static Suite* background_suite(void) {
+  Suite* s = suite_create("background");
+  TCase* tc = tcase_create("model");
+  tcase_add_test(tc, test_separates_person_from_background_and_shadow);
+  tcase_add_test(tc, test_chromaticity_alone_misses_same_hue_clothes);
+  tcase_add_test(tc, test_learning_ignores_people_walking_through);
+  tcase_add_test(tc, test_global_brightness_change_is_not_foreground);
+  tcase_add_test(tc, test_learn_from_one_image);
+  tcase_add_test(tc, test_adapts_to_background_but_not_to_a_still_person);
+  tcase_add_test(tc, test_rejects_bad_options);
+  suite_add_tcase(s, tc);
+  return s;
+}
+
+MOCAP_CHECK_MAIN(background_suite)
