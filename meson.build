@@ -22,6 +22,9 @@ gstbase_dep = dependency('gstreamer-base-' + gst_api_version, version : gst_req)
 gstvideo_dep = dependency('gstreamer-video-' + gst_api_version, version : gst_req)
 opencv_dep = dependency('opencv4', modules : ['opencv_core', 'opencv_imgproc'])
 threads_dep = dependency('threads')
+glm_dep = dependency('glm')
+osmesa_dep = dependency('osmesa')
+json_dep = dependency('nlohmann_json')
 
 # Where the elements find their data (models, trees, the bundled video) once installed;
 # from the build tree they look in the source tree (see libcore/paths).

@@ -1,20 +1,25 @@
-# libcore: the algorithms, with no GLib or GStreamer. One folder a module; each module's tests
-# (Check) sit beside its sources as <name>_test.cc.
+# libcore: the algorithms, with no GLib or GStreamer. One folder a module, each with its own
+# meson.build that adds its sources to libcore_sources and its Check tests (<name>_test.cc,
+# beside the code they test) to libcore_tests.
 
 libcore_inc = include_directories('.')
+libcore_sources = []
+libcore_tests = []
+libcore_deps = [opencv_dep, glm_dep, threads_dep]
+libcore_args = [
+  '-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models'),
+  '-DMOCAP_INSTALLED_DATA_DIR="@0@"'.format(mocap_datadir),
+]
 
-libcore_sources = files(
-  'body/skeleton.cc',
-  'background/background_model.cc',
-  'background/silhouette_mask.cc',
-  'silhouette/pyramid.cc',
-)
-
-libcore_deps = [opencv_dep, threads_dep]
+subdir('util')
+subdir('body')
+subdir('background')
+subdir('silhouette')
 
 libcore = static_library('mocapcore', libcore_sources,
   include_directories : libcore_inc,
   dependencies : libcore_deps,
+  cpp_args : libcore_args,
   pic : true,
   install : false)
 
@@ -22,20 +27,15 @@ libcore_dep = declare_dependency(link_with : libcore,
   include_directories : libcore_inc,
   dependencies : libcore_deps)
 
-# The libcore unit tests, run by `meson test` (suite "libcore").
+# The unit tests, run by `meson test` (suite "libcore").
 check_dep = dependency('check', required : get_option('tests'))
-libcore_tests = [
-  'body/skeleton_test.cc',
-  'background/background_model_test.cc',
-  'background/silhouette_mask_test.cc',
-  'silhouette/pyramid_test.cc',
-]
 if check_dep.found()
   foreach t : libcore_tests
     name = t.split('/')[-1].replace('.cc', '')
     exe = executable(name, t,
       include_directories : libcore_inc,
       dependencies : [libcore_dep, check_dep],
+      cpp_args : libcore_args,
       install : false)
     test(name, exe, suite : 'libcore', env : ['CK_DEFAULT_TIMEOUT=120'], timeout : 300)
   endforeach

@@ -1,0 +1,1 @@
+libcore_sources += files('data_path.cc')
