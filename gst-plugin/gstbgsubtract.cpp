@@ -272,15 +272,17 @@ gst_bg_subtract_start (GstBaseTransform * trans)
   if (location.empty ())
     return TRUE;
 
+  const gboolean exists = g_file_test (location.c_str (), G_FILE_TEST_IS_REGULAR);
   cv::Mat image;
-  try {
-    image = cv::imread (location, cv::IMREAD_COLOR);
-  }
-  catch (const cv::Exception & e) {
-    GST_WARNING_OBJECT (self, "OpenCV: %s", e.what ());
+  if (exists) {
+    try {
+      image = cv::imread (location, cv::IMREAD_COLOR);
+    }
+    catch (const cv::Exception & e) {
+      GST_WARNING_OBJECT (self, "OpenCV: %s", e.what ());
+    }
   }
   if (image.empty ()) {
-    const gboolean exists = g_file_test (location.c_str (), G_FILE_TEST_EXISTS);
     GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
         ("Could not read the background image \"%s\".", location.c_str ()),
         ("%s. background-location must name a PNG or JPEG picture of the empty scene, "
@@ -361,9 +363,12 @@ gst_bg_subtract_set_info (GstVideoFilter * filter, GstCaps * incaps, GstVideoInf
   }
   state->bgr.create (size, CV_8UC3);
 
-  /* A new size means a new model; a new format at the same size keeps what was learnt. */
+  /* A new input size means a new model (the camera may have changed its field of view); a new
+   * format at the same size keeps what was learnt. */
   State *old = self->inner->state.get ();
-  if (old && old->model && old->model->size () == size) {
+  if (old && old->model && old->model->size () == size &&
+      GST_VIDEO_INFO_WIDTH (&old->in_info) == GST_VIDEO_INFO_WIDTH (in_info) &&
+      GST_VIDEO_INFO_HEIGHT (&old->in_info) == GST_VIDEO_INFO_HEIGHT (in_info)) {
     state->model = std::move (old->model);
   } else {
     if (old && old->model)
@@ -489,6 +494,14 @@ gst_bg_subtract_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
   return GST_FLOW_OK;
 }
 
+static GstFlowReturn
+gst_bg_subtract_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
+{
+  if (!mocap::gst::checkFrame (GST_ELEMENT (trans), buffer, &GST_VIDEO_FILTER (trans)->in_info))
+    return GST_FLOW_ERROR;
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->transform_ip (trans, buffer);
+}
+
 static void
 gst_bg_subtract_finalize (GObject * object)
 {
@@ -585,6 +598,7 @@ gst_bg_subtract_class_init (GstBgSubtractClass * klass)
   trans_class->start = GST_DEBUG_FUNCPTR (gst_bg_subtract_start);
   trans_class->stop = GST_DEBUG_FUNCPTR (gst_bg_subtract_stop);
   filter_class->set_info = GST_DEBUG_FUNCPTR (gst_bg_subtract_set_info);
+  trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_bg_subtract_transform_ip);
   filter_class->transform_frame_ip = GST_DEBUG_FUNCPTR (gst_bg_subtract_transform_frame_ip);
 
   gst_type_mark_as_plugin_api (GST_TYPE_BG_SUBTRACT_OUTPUT, (GstPluginAPIFlags) 0);

@@ -77,7 +77,8 @@ enum {
 struct Settings {
   mocap::PyramidOptions pyramid = kPyramidDefaults;
   std::string levels = DEFAULT_LEVELS;
-  std::string bad_levels;       /* a levels value that did not parse, reported at start */
+  bool levels_invalid = false;  /* the last levels set did not parse: an error at start */
+  std::string bad_levels;
   GstSilPyramidOutput output = DEFAULT_OUTPUT;
   gint output_level = DEFAULT_OUTPUT_LEVEL;
 };
@@ -278,10 +279,11 @@ gst_sil_pyramid_set_property (GObject * object, guint prop_id, const GValue * va
       if (text && parse_levels (text, levels)) {
         s.pyramid.levels = levels;
         s.levels = text;
-        s.bad_levels.clear ();
+        s.levels_invalid = false;
       } else {
         GST_WARNING_OBJECT (self, "invalid levels \"%s\"", text ? text : "(null)");
         s.bad_levels = text ? text : "(null)";
+        s.levels_invalid = true;
       }
       break;
     }
@@ -343,11 +345,13 @@ gst_sil_pyramid_start (GstBaseTransform * trans)
 {
   GstSilPyramid *self = GST_SIL_PYRAMID (trans);
   std::string bad;
+  bool invalid;
   {
     std::lock_guard<std::mutex> guard (self->inner->lock);
     bad = self->inner->settings.bad_levels;
+    invalid = self->inner->settings.levels_invalid;
   }
-  if (!bad.empty ()) {
+  if (invalid) {
     GST_ELEMENT_ERROR (self, LIBRARY, SETTINGS,
         ("Invalid levels \"%s\".", bad.c_str ()),
         ("levels is a comma-separated list of 1 to 4 sizes WIDTHxHEIGHT, coarse to fine, of "
@@ -437,6 +441,14 @@ gst_sil_pyramid_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
   return GST_FLOW_OK;
 }
 
+static GstFlowReturn
+gst_sil_pyramid_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
+{
+  if (!mocap::gst::checkFrame (GST_ELEMENT (trans), buffer, &GST_VIDEO_FILTER (trans)->in_info))
+    return GST_FLOW_ERROR;
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->transform_ip (trans, buffer);
+}
+
 static void
 gst_sil_pyramid_finalize (GObject * object)
 {
@@ -506,6 +518,7 @@ gst_sil_pyramid_class_init (GstSilPyramidClass * klass)
   gst_caps_unref (caps);
 
   trans_class->start = GST_DEBUG_FUNCPTR (gst_sil_pyramid_start);
+  trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_sil_pyramid_transform_ip);
   filter_class->transform_frame_ip = GST_DEBUG_FUNCPTR (gst_sil_pyramid_transform_frame_ip);
 
   gst_type_mark_as_plugin_api (GST_TYPE_SIL_PYRAMID_OUTPUT, (GstPluginAPIFlags) 0);

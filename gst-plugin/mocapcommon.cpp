@@ -80,6 +80,23 @@ paintFrame (GstVideoFrame * frame, const cv::Mat & bgr, const cv::Mat & alpha)
   }
 }
 
+gboolean
+checkFrame (GstElement * element, GstBuffer * buffer, const GstVideoInfo * info)
+{
+  GstVideoFrame frame;
+  if (gst_video_frame_map (&frame, info, buffer, GST_MAP_READ)) {
+    gst_video_frame_unmap (&frame);
+    return TRUE;
+  }
+  GST_ELEMENT_ERROR (element, STREAM, FORMAT,
+      ("Received a frame of %" G_GSIZE_FORMAT " bytes, but %s %dx%d frames need %"
+          G_GSIZE_FORMAT " bytes.", gst_buffer_get_size (buffer),
+          gst_video_format_to_string (GST_VIDEO_INFO_FORMAT (info)),
+          GST_VIDEO_INFO_WIDTH (info), GST_VIDEO_INFO_HEIGHT (info), GST_VIDEO_INFO_SIZE (info)),
+      ("The element upstream sends buffers that do not match its caps."));
+  return FALSE;
+}
+
 cv::Mat
 planeMat (const GstMocapPlane & plane)
 {

@@ -24,6 +24,11 @@ namespace mocap::gst {
  * Works for every format of MOCAP_VIDEO_FORMATS; alpha channels of the frame are kept. */
 void paintFrame (GstVideoFrame * frame, const cv::Mat & bgr, const cv::Mat & alpha = cv::Mat ());
 
+/* TRUE when `buffer` holds a whole frame of `info`; otherwise posts an error on `element` that
+ * says so and returns FALSE. GstVideoFilter alone would only warn and pass the buffer on, and
+ * the next element would then report a missing meta instead of the real problem. */
+gboolean checkFrame (GstElement * element, GstBuffer * buffer, const GstVideoInfo * info);
+
 /* A read-only OpenCV view of a plane (no copy). */
 cv::Mat planeMat (const GstMocapPlane & plane);
 

@@ -1,0 +1,34 @@
+# The element, metadata and pipeline tests (gst-check on Check). libcore's unit tests are
+# defined beside their code in libcore/.
+
+gstcheck_dep = dependency('gstreamer-check-' + gst_api_version, version : gst_req,
+  required : get_option('tests'))
+if not gstcheck_dep.found()
+  subdir_done()
+endif
+
+test_env = environment()
+test_env.set('GST_PLUGIN_PATH_1_0', plugin_build_dir)
+test_env.set('MOCAP_DATA_DIR', meson.project_source_root() / 'models')
+test_env.set('CK_DEFAULT_TIMEOUT', '120')
+test_env.set('GST_DEBUG', '*:1')
+
+# [name, sources, extra dependencies]
+gst_tests = [
+  ['bgsubtract', 'elements/bgsubtract.cpp', []],
+  ['silpyramid', 'elements/silpyramid.cpp', []],
+  ['mocapmeta', 'meta/mocapmeta.cpp', []],
+  ['pipelines-foundation', 'pipelines/foundation.cpp', []],
+]
+
+foreach t : gst_tests
+  exe = executable('test-' + t[0], t[1],
+    include_directories : include_directories('.'),
+    dependencies : [gst_dep, gstvideo_dep, gstcheck_dep, mocapmeta_dep] + t[2],
+    install : false)
+  env = test_env
+  env.set('GST_REGISTRY', meson.current_build_dir() / 'registry-' + t[0] + '.bin')
+  test(t[0], exe, env : env, suite : 'gst', timeout : 600, depends : gstmocap)
+endforeach
+
+subdir('bench')
