@@ -109,19 +109,10 @@ struct Settings {
 /* Per-caps state, built in set_info. */
 struct State {
   GstVideoInfo in_info;
-  GstVideoInfo work_info;
-  GstVideoConverter *converter = nullptr;
   cv::Mat bgr;          /* the frame at the working resolution */
   cv::Mat classes;      /* mocap::PixelClass per pixel */
   std::unique_ptr<mocap::BackgroundModel> model;
 
-  State () = default;
-  State (const State &) = delete;
-  State & operator= (const State &) = delete;
-  ~State () {
-    if (converter)
-      gst_video_converter_free (converter);
-  }
 };
 
 struct Inner {
@@ -306,14 +297,14 @@ gst_bg_subtract_stop (GstBaseTransform * trans)
 }
 
 /* The working size: at most working-width wide, never larger than the input, with the input's
- * display aspect ratio so that silhouettes keep their shape. */
+ * display aspect ratio so that silhouettes keep their shape; even, as 4:2:0 chroma needs. */
 static cv::Size
 working_size (const GstVideoInfo * info, guint working_width)
 {
-  const gint w = std::min ((gint) working_width, GST_VIDEO_INFO_WIDTH (info));
+  const gint w = std::max (2, std::min ((gint) working_width, GST_VIDEO_INFO_WIDTH (info)) & ~1);
   const gdouble par = (gdouble) GST_VIDEO_INFO_PAR_N (info) / MAX (GST_VIDEO_INFO_PAR_D (info), 1);
   const gdouble dar = GST_VIDEO_INFO_WIDTH (info) * par / GST_VIDEO_INFO_HEIGHT (info);
-  return cv::Size (w, std::max (1, (gint) std::lround (w / dar)));
+  return cv::Size (w, std::max (2, 2 * (gint) std::lround (w / dar / 2)));
 }
 
 static void
@@ -346,21 +337,6 @@ gst_bg_subtract_set_info (GstVideoFilter * filter, GstCaps * incaps, GstVideoInf
   auto state = std::make_unique<State> ();
   state->in_info = *in_info;
   const cv::Size size = working_size (in_info, settings.working_width);
-  gst_video_info_set_format (&state->work_info, GST_VIDEO_FORMAT_BGR, size.width, size.height);
-  /* the converter only scales and converts colours: the rest must match the input */
-  GST_VIDEO_INFO_FPS_N (&state->work_info) = GST_VIDEO_INFO_FPS_N (in_info);
-  GST_VIDEO_INFO_FPS_D (&state->work_info) = GST_VIDEO_INFO_FPS_D (in_info);
-  GST_VIDEO_INFO_INTERLACE_MODE (&state->work_info) = GST_VIDEO_INFO_INTERLACE_MODE (in_info);
-  state->converter = gst_video_converter_new (in_info, &state->work_info,
-      gst_structure_new ("GstVideoConverter",
-          GST_VIDEO_CONVERTER_OPT_RESAMPLER_METHOD, GST_TYPE_VIDEO_RESAMPLER_METHOD,
-          GST_VIDEO_RESAMPLER_METHOD_LINEAR,
-          GST_VIDEO_CONVERTER_OPT_THREADS, G_TYPE_UINT, 1, NULL));
-  if (!state->converter) {
-    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("Cannot convert %s frames.",
-            gst_video_format_to_string (GST_VIDEO_INFO_FORMAT (in_info))), (NULL));
-    return FALSE;
-  }
   state->bgr.create (size, CV_8UC3);
 
   /* A new input size means a new model (the camera may have changed its field of view); a new
@@ -385,22 +361,6 @@ gst_bg_subtract_set_info (GstVideoFilter * filter, GstCaps * incaps, GstVideoInf
       gst_video_format_to_string (GST_VIDEO_INFO_FORMAT (in_info)), size.width, size.height);
   self->inner->state = std::move (state);
   return TRUE;
-}
-
-static void
-convert_to_working (State & state, GstVideoFrame * frame)
-{
-  GstBuffer *buffer = gst_buffer_new_wrapped_full (GST_MEMORY_FLAG_NO_SHARE, state.bgr.data,
-      state.bgr.total () * state.bgr.elemSize (), 0, state.bgr.total () * state.bgr.elemSize (),
-      NULL, NULL);
-  GstVideoInfo info = state.work_info;
-  info.stride[0] = (gint) state.bgr.step[0];
-  GstVideoFrame out;
-  if (gst_video_frame_map (&out, &info, buffer, GST_MAP_WRITE)) {
-    gst_video_converter_frame (state.converter, frame, &out);
-    gst_video_frame_unmap (&out);
-  }
-  gst_buffer_unref (buffer);
 }
 
 static void
@@ -451,12 +411,13 @@ gst_bg_subtract_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
       learn_from_background_image (self, *state);
   }
 
-  convert_to_working (*state, frame);
+  mocap::gst::frameToBgr (frame, state->bgr);
 
   const cv::Size size = model.size ();
   const gsize mask_bytes = (gsize) size.area ();
-  GBytes *storage = g_bytes_new_take (g_malloc0 (mask_bytes), mask_bytes);
+  GBytes *storage = mocap::gst::allocBytes (mask_bytes);
   cv::Mat mask (size, CV_8U, const_cast<gpointer> (g_bytes_get_data (storage, NULL)));
+  mask.setTo (0);
 
   const bool was_learned = model.learned ();
   mocap::SilhouetteSummary summary;

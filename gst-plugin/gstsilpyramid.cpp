@@ -394,8 +394,8 @@ gst_sil_pyramid_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
   guint8 *block = NULL;
   const Layout layout (has_person ? options.levels : std::vector<cv::Size> ());
   if (has_person) {
-    block = (guint8 *) g_malloc (layout.size);
-    storage = g_bytes_new_take (block, layout.size);
+    storage = mocap::gst::allocBytes (layout.size);
+    block = (guint8 *) const_cast<gpointer> (g_bytes_get_data (storage, NULL));
   }
 
   GstMocapPyramidMeta *meta = gst_buffer_add_mocap_pyramid_meta (frame->buffer, storage);

@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 #include "mocapcommon.h"
 
+#include <mutex>
+#include <unordered_map>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -38,6 +40,72 @@ cv::Mat toComponentOrder (const GstVideoFrame * frame, const cv::Mat & bgr)
 }
 
 }  // namespace
+
+namespace {
+
+void
+resize_into (const cv::Mat & src, cv::Mat & dst, cv::Size size)
+{
+  if (src.size () == size)
+    src.copyTo (dst);
+  else
+    cv::resize (src, dst, size, 0, 0, src.cols > size.width ? cv::INTER_AREA : cv::INTER_LINEAR);
+}
+
+cv::Mat
+plane_mat (const GstVideoFrame * frame, guint plane, int type, int width, int height)
+{
+  return cv::Mat (height, width, type, GST_VIDEO_FRAME_PLANE_DATA (frame, plane),
+      GST_VIDEO_FRAME_PLANE_STRIDE (frame, plane));
+}
+
+}  // namespace
+
+void
+frameToBgr (const GstVideoFrame * frame, cv::Mat & bgr)
+{
+  g_return_if_fail (bgr.type () == CV_8UC3 && bgr.cols % 2 == 0 && bgr.rows % 2 == 0);
+  const GstVideoFormat format = GST_VIDEO_FRAME_FORMAT (frame);
+  const int w = GST_VIDEO_FRAME_WIDTH (frame), h = GST_VIDEO_FRAME_HEIGHT (frame);
+  const cv::Size size = bgr.size (), half (size.width / 2, size.height / 2);
+  /* scratch planes, reused frame after frame by the streaming thread */
+  thread_local cv::Mat scaled, yuv, chroma;
+
+  if (format == GST_VIDEO_FORMAT_I420 || format == GST_VIDEO_FORMAT_NV12) {
+    const cv::Mat y = plane_mat (frame, 0, CV_8U, w, h);
+    const int cw = GST_VIDEO_FRAME_COMP_WIDTH (frame, 1), ch = GST_VIDEO_FRAME_COMP_HEIGHT (frame, 1);
+    yuv.create (size.height * 3 / 2, size.width, CV_8U);
+    cv::Mat y_out = yuv (cv::Rect (0, 0, size.width, size.height));
+    resize_into (y, y_out, size);
+    if (format == GST_VIDEO_FORMAT_I420) {
+      /* I420 at the working size: U then V, each a quarter of Y, packed after it */
+      cv::Mat u_out (half, CV_8U, yuv.ptr (size.height));
+      cv::Mat v_out (half, CV_8U, yuv.ptr (size.height) + half.area ());
+      resize_into (plane_mat (frame, 1, CV_8U, cw, ch), u_out, half);
+      resize_into (plane_mat (frame, 2, CV_8U, cw, ch), v_out, half);
+      cv::cvtColor (yuv, bgr, cv::COLOR_YUV2BGR_I420);
+    } else {
+      cv::Mat uv_out (half, CV_8UC2, yuv.ptr (size.height));
+      resize_into (plane_mat (frame, 1, CV_8UC2, cw, ch), uv_out, half);
+      cv::cvtColor (yuv, bgr, cv::COLOR_YUV2BGR_NV12);
+    }
+    return;
+  }
+
+  /* packed RGB: scale with all channels, then pick B, G, R out of them */
+  const int channels = GST_VIDEO_FRAME_COMP_PSTRIDE (frame, 0);
+  const cv::Mat packed = plane_mat (frame, 0, CV_MAKETYPE (CV_8U, channels), w, h);
+  resize_into (packed, scaled, size);
+  const guint8 *base = (const guint8 *) GST_VIDEO_FRAME_PLANE_DATA (frame, 0);
+  int from_to[6];
+  for (int c = 0; c < 3; c++) {
+    /* component 0, 1, 2 is R, G, B; BGR wants them at 2, 1, 0 */
+    const guint8 *comp = (const guint8 *) GST_VIDEO_FRAME_COMP_DATA (frame, c);
+    from_to[2 * c] = (int) (comp - base);
+    from_to[2 * c + 1] = 2 - c;
+  }
+  cv::mixChannels (&scaled, 1, &bgr, 1, from_to, 3);
+}
 
 void
 paintFrame (GstVideoFrame * frame, const cv::Mat & bgr, const cv::Mat & alpha)
@@ -95,6 +163,68 @@ checkFrame (GstElement * element, GstBuffer * buffer, const GstVideoInfo * info)
           GST_VIDEO_INFO_WIDTH (info), GST_VIDEO_INFO_HEIGHT (info), GST_VIDEO_INFO_SIZE (info)),
       ("The element upstream sends buffers that do not match its caps."));
   return FALSE;
+}
+
+namespace {
+
+/* Free blocks by size. A stream has one or two sizes of storage, a few of each in flight. */
+constexpr gsize kBlockAlign = 64;
+constexpr size_t kMaxFreePerSize = 8;
+
+struct BlockPool {
+  std::mutex lock;
+  std::unordered_map<gsize, std::vector<gpointer>> free;
+};
+
+BlockPool &
+block_pool ()
+{
+  static BlockPool *pool = new BlockPool ();    /* lives as long as the process */
+  return *pool;
+}
+
+struct BlockHeader {
+  gsize size;
+  alignas (kBlockAlign) guint8 data[1];
+};
+
+void
+release_block (gpointer user_data)
+{
+  BlockHeader *header = (BlockHeader *) user_data;
+  BlockPool & pool = block_pool ();
+  {
+    std::lock_guard<std::mutex> guard (pool.lock);
+    std::vector<gpointer> &list = pool.free[header->size];
+    if (list.size () < kMaxFreePerSize) {
+      list.push_back (header);
+      return;
+    }
+  }
+  g_aligned_free (header);
+}
+
+}  // namespace
+
+GBytes *
+allocBytes (gsize size)
+{
+  BlockHeader *header = nullptr;
+  {
+    BlockPool & pool = block_pool ();
+    std::lock_guard<std::mutex> guard (pool.lock);
+    auto it = pool.free.find (size);
+    if (it != pool.free.end () && !it->second.empty ()) {
+      header = (BlockHeader *) it->second.back ();
+      it->second.pop_back ();
+    }
+  }
+  if (!header) {
+    header = (BlockHeader *) g_aligned_alloc (1, offsetof (BlockHeader, data) + size,
+        kBlockAlign);
+    header->size = size;
+  }
+  return g_bytes_new_with_free_func (header->data, size, release_block, header);
 }
 
 cv::Mat

@@ -24,10 +24,20 @@ namespace mocap::gst {
  * Works for every format of MOCAP_VIDEO_FORMATS; alpha channels of the frame are kept. */
 void paintFrame (GstVideoFrame * frame, const cv::Mat & bgr, const cv::Mat & alpha = cv::Mat ());
 
+/* The frame scaled to `bgr`'s size (area averaging when shrinking) as BGR, for every format of
+ * MOCAP_VIDEO_FORMATS. `bgr` must be CV_8UC3 with even width and height. YUV is taken as
+ * BT.601 limited range, as OpenCV converts it. */
+void frameToBgr (const GstVideoFrame * frame, cv::Mat & bgr);
+
 /* TRUE when `buffer` holds a whole frame of `info`; otherwise posts an error on `element` that
  * says so and returns FALSE. GstVideoFilter alone would only warn and pass the buffer on, and
  * the next element would then report a missing meta instead of the real problem. */
 gboolean checkFrame (GstElement * element, GstBuffer * buffer, const GstVideoInfo * info);
+
+/* `size` bytes for a meta's storage, 64-byte aligned, uninitialised. The block returns to a
+ * small process-wide pool when the GBytes is freed, so the next frame reuses it instead of
+ * asking the system for (and faulting in) fresh pages. */
+GBytes *allocBytes (gsize size);
 
 /* A read-only OpenCV view of a plane (no copy). */
 cv::Mat planeMat (const GstMocapPlane & plane);

@@ -7,6 +7,8 @@ libcore_sources = []
 libcore_tests = []
 libcore_deps = [opencv_dep, glm_dep, threads_dep]
 libcore_args = [
+  # lets the compiler if-convert and vectorise the per-pixel loops; nothing here uses FP traps
+  '-fno-trapping-math',
   '-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models'),
   '-DMOCAP_INSTALLED_DATA_DIR="@0@"'.format(mocap_datadir),
 ]

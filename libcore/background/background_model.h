@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -66,29 +67,38 @@ class BackgroundModel {
 
   /// Classifies every pixel of `bgr` into `classes` (CV_8U, PixelClass values). Requires learned().
   void classify(const cv::Mat& bgr, cv::Mat& classes);
-  /// Blends `bgr` into the model where `classes` says background.
+  /// Blends `bgr` into the model where `classes` says background. Each call updates every
+  /// kAdaptRowStride-th row (the next set of rows each time) at the rate that gives the same
+  /// adaptation over that many frames: the model follows at a quarter of the cost.
   void adapt(const cv::Mat& bgr, const cv::Mat& classes);
+
+  static constexpr int kAdaptRowStride = 4;
 
   /// The global brightness gain divided out by the last classify() (1 when not compensating).
   double lastGain() const { return gain_; }
 
  private:
-  struct Pixel {
-    float r, g, s;              // means
-    float var_r, var_g, var_s;  // variances
+  // The model in structure-of-arrays form, so that classify() vectorises.
+  struct Planes {
+    std::vector<float> r, g, s;              // means
+    std::vector<float> var_r, var_g, var_s;  // variances
+    void resize(size_t n);
   };
 
   void estimateFromLearningSet();
+  void setPixel(size_t i, float r, float g, float s, float var_r, float var_g, float var_s);
   double estimateGain(const cv::Mat& bgr) const;
   float chromaFloor() const;
-  float brightnessFloor() const;
+  float brightnessFloor(float mean_s) const;
 
   cv::Size size_;
   BackgroundOptions options_;
-  std::vector<Pixel> pixels_;
+  Planes model_;
   std::vector<cv::Mat> learning_;
   bool learned_ = false;
   double gain_ = 1.0;
+  int adapt_phase_ = 0;
+  cv::Mat planes_[3];  // the frame being classified, split into B, G, R
 };
 
 }  // namespace mocap

@@ -216,6 +216,30 @@ START_TEST(test_adapts_to_background_but_not_to_a_still_person) {
 }
 END_TEST
 
+// A dark scene where the only well-lit background is where a bright object stood while the
+// model learnt: when the object leaves, that must not read as the whole scene going dark.
+START_TEST(test_dark_scene_gain_stays_sane) {
+  cv::RNG rng(8);
+  const cv::Mat black(kSize, CV_8UC3, cv::Scalar(0, 0, 0));
+  BackgroundOptions options;
+  options.learn_frames = 10;
+  BackgroundModel model(kSize, options);
+  const cv::Rect parked(20, 20, 30, 30), moved(100, 60, 30, 30);
+  for (int i = 0; i < options.learn_frames; ++i) {
+    cv::Mat frame = black.clone();
+    frame(parked).setTo(cv::Scalar(250, 250, 250));
+    model.addLearningFrame(withNoise(frame, rng));
+  }
+  cv::Mat scene = black.clone();
+  scene(moved).setTo(cv::Scalar(250, 250, 250));
+  cv::Mat classes;
+  model.classify(withNoise(scene, rng), classes);
+  ck_assert_msg(model.lastGain() == 1.0, "gain %.3f from a handful of pixels", model.lastGain());
+  ck_assert(fraction(classes, moved, PixelClass::kForeground) > 0.99);
+  ck_assert(falseForeground(classes, {moved, parked}) < 0.005);
+}
+END_TEST
+
 START_TEST(test_rejects_bad_options) {
   BackgroundOptions bad;
   bad.threshold = -1;
@@ -239,6 +263,7 @@ static Suite* background_suite(void) {
   tcase_add_test(tc, test_global_brightness_change_is_not_foreground);
   tcase_add_test(tc, test_learn_from_one_image);
   tcase_add_test(tc, test_adapts_to_background_but_not_to_a_still_person);
+  tcase_add_test(tc, test_dark_scene_gain_stays_sane);
   tcase_add_test(tc, test_rejects_bad_options);
   suite_add_tcase(s, tc);
   return s;

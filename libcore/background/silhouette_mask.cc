@@ -15,12 +15,6 @@ cv::Mat disk(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
 }
 
-bool touchesBorder(const int* stat, cv::Size size) {
-  return stat[cv::CC_STAT_LEFT] == 0 || stat[cv::CC_STAT_TOP] == 0 ||
-         stat[cv::CC_STAT_LEFT] + stat[cv::CC_STAT_WIDTH] == size.width ||
-         stat[cv::CC_STAT_TOP] + stat[cv::CC_STAT_HEIGHT] == size.height;
-}
-
 }  // namespace
 
 bool MaskCleanupOptions::Check() const {
@@ -37,35 +31,69 @@ SilhouetteSummary extractSilhouette(const cv::Mat& classes, const MaskCleanupOpt
   if (options.close_radius > 0)
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(options.close_radius));
 
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  // Blobs. OpenCV's statistics pass costs several times the labelling; areas and boxes are
+  // one cheap pass over the labels.
+  cv::Mat labels;
+  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<int> area(static_cast<size_t>(n), 0);
+  std::vector<cv::Rect> box(static_cast<size_t>(n));
+  std::vector<int> x0(n, size.width), y0(n, size.height), x1(n, -1), y1(n, -1);
+  for (int y = 0; y < size.height; ++y) {
+    const int* lab = labels.ptr<int>(y);
+    for (int x = 0; x < size.width; ++x) {
+      const int l = lab[x];
+      if (!l) continue;
+      ++area[l];
+      x0[l] = std::min(x0[l], x);
+      x1[l] = std::max(x1[l], x);
+      y0[l] = std::min(y0[l], y);
+      y1[l] = std::max(y1[l], y);
+    }
+  }
   std::vector<std::uint8_t> keep(static_cast<size_t>(n), 0);
-  for (int i = 1; i < n; ++i) keep[i] = stats.at<int>(i, cv::CC_STAT_AREA) >= options.min_area;
-
-  // The kept blobs; then the small holes inside them, found as components of the background
-  // that do not reach the border.
+  for (int i = 1; i < n; ++i) {
+    box[i] = cv::Rect(x0[i], y0[i], x1[i] - x0[i] + 1, y1[i] - y0[i] + 1);
+    keep[i] = area[i] >= options.min_area;
+  }
   for (int y = 0; y < size.height; ++y) {
     const int* lab = labels.ptr<int>(y);
     std::uint8_t* m = mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < size.width; ++x) m[x] = keep[lab[x]] ? 255 : 0;
   }
+
+  // Holes: background components inside a blob's box that do not reach the box's border.
+  // Looking only inside the boxes keeps this proportional to the blobs, not to the frame.
   if (options.max_hole_area > 0) {
-    cv::Mat background, hole_labels, hole_stats, hole_centroids;
-    cv::bitwise_not(mask, background);
-    const int nh = cv::connectedComponentsWithStats(background, hole_labels, hole_stats,
-                                                    hole_centroids, 4, CV_32S);
-    std::vector<std::uint8_t> fill(static_cast<size_t>(nh), 0);
-    bool any = false;
-    for (int i = 1; i < nh; ++i) {
-      const int* st = hole_stats.ptr<int>(i);
-      fill[i] = st[cv::CC_STAT_AREA] <= options.max_hole_area && !touchesBorder(st, size);
-      any = any || fill[i];
-    }
-    if (any) {
-      for (int y = 0; y < size.height; ++y) {
+    cv::Mat inverse, hole_labels;
+    for (int i = 1; i < n; ++i) {
+      if (!keep[i] || box[i].width < 3 || box[i].height < 3) continue;
+      const cv::Rect roi = box[i];
+      cv::bitwise_not(mask(roi), inverse);
+      const int nh = cv::connectedComponents(inverse, hole_labels, 4, CV_32S);
+      if (nh <= 1) continue;
+      std::vector<int> hole_area(static_cast<size_t>(nh), 0);
+      std::vector<std::uint8_t> reaches_border(static_cast<size_t>(nh), 0);
+      for (int y = 0; y < roi.height; ++y) {
         const int* lab = hole_labels.ptr<int>(y);
-        std::uint8_t* m = mask.ptr<std::uint8_t>(y);
-        for (int x = 0; x < size.width; ++x)
+        const bool edge_row = y == 0 || y == roi.height - 1;
+        for (int x = 0; x < roi.width; ++x) {
+          const int l = lab[x];
+          if (!l) continue;
+          ++hole_area[l];
+          if (edge_row || x == 0 || x == roi.width - 1) reaches_border[l] = 1;
+        }
+      }
+      std::vector<std::uint8_t> fill(static_cast<size_t>(nh), 0);
+      bool any = false;
+      for (int l = 1; l < nh; ++l) {
+        fill[l] = !reaches_border[l] && hole_area[l] <= options.max_hole_area;
+        any = any || fill[l];
+      }
+      if (!any) continue;
+      for (int y = 0; y < roi.height; ++y) {
+        const int* lab = hole_labels.ptr<int>(y);
+        std::uint8_t* m = mask.ptr<std::uint8_t>(roi.y + y) + roi.x;
+        for (int x = 0; x < roi.width; ++x)
           if (fill[lab[x]]) m[x] = 255;
       }
     }
@@ -77,34 +105,26 @@ SilhouetteSummary extractSilhouette(const cv::Mat& classes, const MaskCleanupOpt
   summary.foreground = cv::countNonZero(mask);
   int largest = -1;
   for (int i = 1; i < n; ++i)
-    if (keep[i] && (largest < 0 || stats.at<int>(i, cv::CC_STAT_AREA) >
-                                       stats.at<int>(largest, cv::CC_STAT_AREA)))
-      largest = i;
+    if (keep[i] && (largest < 0 || area[i] > area[largest])) largest = i;
   if (largest < 0) return summary;
 
-  auto box = [&](int i) {
-    const int* st = stats.ptr<int>(i);
-    return cv::Rect(st[cv::CC_STAT_LEFT], st[cv::CC_STAT_TOP], st[cv::CC_STAT_WIDTH],
-                    st[cv::CC_STAT_HEIGHT]);
-  };
-  cv::Rect person = box(largest);
+  cv::Rect person = box[largest];
   const int grow = std::max(2, person.height / 10);
   const cv::Rect reach(person.x - grow, person.y - grow, person.width + 2 * grow,
                        person.height + 2 * grow);
-  int area = stats.at<int>(largest, cv::CC_STAT_AREA);
+  int person_area = area[largest];
   int blobs = 1;
   for (int i = 1; i < n; ++i) {
     if (!keep[i] || i == largest) continue;
-    const cv::Rect b = box(i);
-    if ((b & reach).area() > 0) {
-      person |= b;
-      area += stats.at<int>(i, cv::CC_STAT_AREA);
+    if ((box[i] & reach).area() > 0) {
+      person |= box[i];
+      person_area += area[i];
     } else {
       ++blobs;
     }
   }
   summary.person = person;
-  summary.person_area = area;
+  summary.person_area = person_area;
   summary.n_blobs = blobs;
   return summary;
 }

@@ -1,2 +1,2 @@
-libcore_sources += files('pyramid.cc')
-libcore_tests += ['silhouette/pyramid_test.cc']
+libcore_sources += files('distance.cc', 'pyramid.cc')
+libcore_tests += ['silhouette/distance_test.cc', 'silhouette/pyramid_test.cc']

@@ -5,23 +5,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "distance.h"
+
 namespace mocap {
 
 namespace {
 
-// Chamfer 5×5 Euclidean distance: within about 2% of the exact distance and several times
-// faster than the exact transform.
-constexpr int kDistanceMask = cv::DIST_MASK_5;
 
-// Distance from every non-zero pixel of `src` to the nearest zero pixel; where `src` has no zero
-// pixel at all, `fill` everywhere (OpenCV would leave its internal "infinity").
-void distanceToZero(const cv::Mat& src, cv::Mat& dst, bool has_zero, float fill) {
-  if (!has_zero) {
-    dst.setTo(fill);
-    return;
-  }
-  cv::distanceTransform(src, dst, cv::DIST_L2, kDistanceMask, CV_32F);
-}
 
 }  // namespace
 
@@ -131,43 +121,62 @@ void computeLevel(PyramidLevel& level, const PyramidOptions& options) {
   const cv::Mat& mask = level.mask;
   CV_Assert(mask.type() == CV_8U && !mask.empty());
   const cv::Size size = mask.size();
-  const int inside = cv::countNonZero(mask);
   const float far = static_cast<float>(size.width + size.height);
+  const float alpha = options.core_weight;
+  const bool xor_only = options.distance == SilhouetteDistance::kXor;
 
+  // D(S) and D(S̄) in one pair of passes; the skeleton and D(S_sk) matter only inside the
+  // silhouette: work on its box grown by one pixel (a ring of background), a small part of the
+  // window.
+  const cv::Rect box = cv::boundingRect(mask);
+  level.skeleton.setTo(0);
+  level.dist_skeleton.setTo(far);
+  if (box.area() == 0) {
+    level.dist_outside.setTo(far);
+    level.dist_inside.setTo(0.0f);
+    level.weight.setTo(xor_only ? 1.0f : far);
+    level.inside_weight_sum = 0.0;
+    return;
+  }
+  const cv::Rect roi =
+      cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & cv::Rect(cv::Point(), size);
+
+  // One two-sided transform: outside pixels hold D(S), inside ones D(S̄); split it.
+  distanceToOtherClass(mask, level.dist_inside, far);
+  level.dist_inside.copyTo(level.dist_outside);
+  level.dist_outside.setTo(0.0f, mask);
   cv::Mat outside;
   cv::bitwise_not(mask, outside);
-  distanceToZero(outside, level.dist_outside, inside > 0, far);         // D(S)
-  distanceToZero(mask, level.dist_inside, inside < size.area(), far);  // D(S̄)
-  shapeSkeleton(mask, level.dist_inside, level.skeleton);
-  cv::Mat off_skeleton;
-  cv::bitwise_not(level.skeleton, off_skeleton);
-  distanceToZero(off_skeleton, level.dist_skeleton, inside > 0, far);  // D(S_sk)
+  level.dist_inside.setTo(0.0f, outside);
 
-  const float alpha = options.core_weight;
+  cv::Mat skeleton = level.skeleton(roi);
+  shapeSkeleton(mask(roi), level.dist_inside(roi), skeleton);
+  cv::Mat dist_skeleton = level.dist_skeleton(roi);
+  distanceToSeeds(skeleton, dist_skeleton, far);  // D(S_sk)
+
+  // Outside the box only D(S) counts: w = D(S) (eq. 6, 7) or 1 (eq. 4).
+  if (xor_only)
+    level.weight.setTo(1.0f);
+  else
+    level.dist_outside.copyTo(level.weight);
   double inside_sum = 0.0;
-  for (int y = 0; y < size.height; ++y) {
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
     const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
     const float* d_out = level.dist_outside.ptr<float>(y);
     const float* d_in = level.dist_inside.ptr<float>(y);
     const float* d_sk = level.dist_skeleton.ptr<float>(y);
-    float* wrow = level.weight.ptr<float>(y);
-    for (int x = 0; x < size.width; ++x) {
-      float w;
-      switch (options.distance) {
-        case SilhouetteDistance::kXor:
-          w = 1.0f;
-          break;
-        case SilhouetteDistance::kWXor:  // eq. 6
-          w = d_out[x] + alpha * d_in[x];
-          break;
-        case SilhouetteDistance::kNwXor:  // eq. 7
-        default:
-          w = d_out[x] + (d_in[x] > 0.0f ? alpha * d_in[x] / (d_in[x] + d_sk[x]) : 0.0f);
-          break;
+    float* w = level.weight.ptr<float>(y);
+    float row_sum = 0.0f;
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      if (options.distance == SilhouetteDistance::kWXor) {
+        w[x] = d_out[x] + alpha * d_in[x];  // eq. 6
+      } else if (options.distance == SilhouetteDistance::kNwXor) {
+        // eq. 7; outside S, D(S̄) = 0 and the inner term vanishes
+        w[x] = d_out[x] + (d_in[x] > 0.0f ? alpha * d_in[x] / (d_in[x] + d_sk[x]) : 0.0f);
       }
-      wrow[x] = w;
-      if (m[x]) inside_sum += w;
+      if (m[x]) row_sum += w[x];
     }
+    inside_sum += row_sum;
   }
   level.inside_weight_sum = inside_sum;
 }

@@ -35,7 +35,8 @@ struct PyramidLevel {
   cv::Mat dist_outside;   ///< D(S): 0 inside, distance to S outside
   cv::Mat dist_inside;    ///< D(S̄): 0 outside, distance to the background inside
   cv::Mat skeleton;       ///< S_sk, 255 on the ridge of D(S̄)
-  cv::Mat dist_skeleton;  ///< D(S_sk)
+  cv::Mat dist_skeleton;  ///< D(S_sk), within the silhouette's box (grown by a pixel), where
+                          ///< eq. 7 needs it; width + height beyond
   cv::Mat weight;         ///< w(k) of the chosen distance
   double inside_weight_sum = 0.0;  ///< Σ w(k) over S
 

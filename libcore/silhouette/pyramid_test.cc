@@ -110,12 +110,13 @@ START_TEST(test_distance_transforms) {
   level.mask.setTo(0);
   cv::circle(level.mask, cv::Point(160, 120), 50, 255, cv::FILLED);
   computeLevel(level, PyramidOptions{});
+  // chamfer distances are within 5% of the Euclidean ones
   const float centre = level.dist_inside.at<float>(120, 160);
-  ck_assert_msg(std::fabs(centre - 50.5f) < 1.5f, "D(inverse S) at the centre %.2f", centre);
+  ck_assert_msg(std::fabs(centre / 50.5f - 1.0f) < 0.05f, "D(inverse S) at the centre %.2f", centre);
   ck_assert_float_eq(level.dist_outside.at<float>(120, 160), 0.0f);
   ck_assert_float_eq(level.dist_inside.at<float>(5, 5), 0.0f);
   const float out = level.dist_outside.at<float>(120, 160 + 50 + 20);
-  ck_assert_msg(std::fabs(out - 20.0f) < 1.0f, "D(S) 20 px out: %.2f", out);
+  ck_assert_msg(std::fabs(out / 20.0f - 1.0f) < 0.05f, "D(S) 20 px out: %.2f", out);
   // The disk's skeleton is its centre.
   ck_assert(level.skeleton.at<uchar>(120, 160));
   ck_assert(!level.skeleton.at<uchar>(120, 160 + 25));

@@ -164,7 +164,8 @@ GST_MOCAP_API GType gst_mocap_distance_get_type (void);
  * @dist_outside: D(S), distance to the silhouette: 0 inside, growing outside (F32, level px)
  * @dist_inside: D(S̄), distance to the background: 0 outside, growing inside (F32, level px)
  * @skeleton: the shape skeleton S_sk, the ridge of D(S̄) (U8, 0/255)
- * @dist_skeleton: D(S_sk), distance to the skeleton (F32, level px)
+ * @dist_skeleton: D(S_sk), distance to the skeleton (F32, level px), computed within the
+ *   silhouette's bounding box grown by one pixel, where eq. 7 uses it; width + height elsewhere
  * @weight: the per-pixel weight w(k) of the meta's distance (F32)
  * @inside_weight_sum: Σ w(k) over the pixels of S (a model silhouette that covers nothing
  *   costs this much)
