@@ -5,6 +5,7 @@
 libcore_inc = include_directories('.')
 libcore_sources = []
 libcore_tests = []
+libcore_benchmarks = []  # programs that print numbers, built after the library
 libcore_deps = [opencv_dep, glm_dep, threads_dep]
 libcore_args = [
   # lets the compiler if-convert and vectorise the per-pixel loops; nothing here uses FP traps
@@ -28,6 +29,11 @@ libcore = static_library('mocapcore', libcore_sources,
 libcore_dep = declare_dependency(link_with : libcore,
   include_directories : libcore_inc,
   dependencies : libcore_deps)
+
+foreach b : libcore_benchmarks
+  executable(b.split('/')[-1].replace('.cc', ''), b, dependencies : libcore_dep,
+    cpp_args : libcore_args, install : false)
+endforeach
 
 # The unit tests, run by `meson test` (suite "libcore").
 check_dep = dependency('check', required : get_option('tests'))
