@@ -16,6 +16,7 @@ libcore_args = [
 
 subdir('util')
 subdir('body')
+subdir('mocap')
 subdir('background')
 subdir('silhouette')
 
