@@ -19,6 +19,7 @@ subdir('body')
 subdir('mocap')
 subdir('background')
 subdir('silhouette')
+subdir('render')
 
 libcore = static_library('mocapcore', libcore_sources,
   include_directories : libcore_inc,
