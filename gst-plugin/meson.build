@@ -15,6 +15,7 @@ plugin_sources = files(
   'mocapcommon.cpp',
   'gstbgsubtract.cpp',
   'gstsilpyramid.cpp',
+  'gstmocapsrc.cpp',
 )
 
 opencv_imgcodecs_dep = dependency('opencv4')

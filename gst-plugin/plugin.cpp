@@ -7,6 +7,7 @@
 #include <gst/gst.h>
 
 #include "gstbgsubtract.h"
+#include "gstmocapsrc.h"
 #include "gstsilpyramid.h"
 
 static gboolean
@@ -15,6 +16,7 @@ plugin_init (GstPlugin * plugin)
   gboolean ret = FALSE;
   ret |= GST_ELEMENT_REGISTER (bgsubtract, plugin);
   ret |= GST_ELEMENT_REGISTER (silpyramid, plugin);
+  ret |= GST_ELEMENT_REGISTER (mocapsrc, plugin);
   return ret;
 }
 

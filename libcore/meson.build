@@ -20,6 +20,7 @@ subdir('mocap')
 subdir('background')
 subdir('silhouette')
 subdir('render')
+subdir('synth')
 
 libcore = static_library('mocapcore', libcore_sources,
   include_directories : libcore_inc,

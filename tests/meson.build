@@ -7,6 +7,8 @@ if not gstcheck_dep.found()
   subdir_done()
 endif
 
+gstapp_dep = dependency('gstreamer-app-' + gst_api_version, version : gst_req)
+
 test_env = environment()
 test_env.set('GST_PLUGIN_PATH_1_0', plugin_build_dir)
 test_env.set('MOCAP_DATA_DIR', meson.project_source_root() / 'models')
@@ -17,6 +19,7 @@ test_env.set('GST_DEBUG', '*:1')
 gst_tests = [
   ['bgsubtract', 'elements/bgsubtract.cpp', []],
   ['silpyramid', 'elements/silpyramid.cpp', []],
+  ['mocapsrc', 'elements/mocapsrc.cpp', [gstapp_dep, gstbase_dep]],
   ['mocapmeta', 'meta/mocapmeta.cpp', []],
   ['pipelines-foundation', 'pipelines/foundation.cpp', []],
 ]

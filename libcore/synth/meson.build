@@ -1,0 +1,2 @@
+libcore_sources += files('scene.cc')
+libcore_tests += ['synth/scene_test.cc']
