@@ -381,3 +381,59 @@ gst_buffer_get_mocap_pose_meta (GstBuffer * buffer, gboolean ground_truth)
   }
   return NULL;
 }
+
+/* ---------------------------------------------------------------------------------------------
+ * Gesture meta
+ * ------------------------------------------------------------------------------------------- */
+
+GType
+gst_mocap_gesture_meta_api_get_type (void)
+{
+  static gsize type = 0;
+  static const gchar *tags[] = { NULL };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, gst_meta_api_type_register ("GstMocapGestureMetaAPI", tags));
+  return (GType) type;
+}
+
+static gboolean
+gesture_meta_init (GstMeta * meta, gpointer params, GstBuffer * buffer)
+{
+  GstMocapGestureMeta *gmeta = (GstMocapGestureMeta *) meta;
+  memset ((guint8 *) gmeta + sizeof (GstMeta), 0, sizeof (*gmeta) - sizeof (GstMeta));
+  return TRUE;
+}
+
+static gboolean
+gesture_meta_transform (GstBuffer * dest, GstMeta * meta, GstBuffer * buffer, GQuark type,
+    gpointer data)
+{
+  /* about time, not pixels: every transform keeps it */
+  GstMocapGestureMeta *smeta = (GstMocapGestureMeta *) meta;
+  GstMocapGestureMeta *dmeta = gst_buffer_add_mocap_gesture_meta (dest);
+  if (!dmeta)
+    return FALSE;
+  memcpy ((guint8 *) dmeta + sizeof (GstMeta), (guint8 *) smeta + sizeof (GstMeta),
+      sizeof (*smeta) - sizeof (GstMeta));
+  return TRUE;
+}
+
+const GstMetaInfo *
+gst_mocap_gesture_meta_get_info (void)
+{
+  static const GstMetaInfo *info = NULL;
+  if (g_once_init_enter ((GstMetaInfo **) & info)) {
+    const GstMetaInfo *mi = gst_meta_register (GST_MOCAP_GESTURE_META_API_TYPE,
+        "GstMocapGestureMeta", sizeof (GstMocapGestureMeta), gesture_meta_init,
+        (GstMetaFreeFunction) NULL, gesture_meta_transform);
+    g_once_init_leave ((GstMetaInfo **) & info, (GstMetaInfo *) mi);
+  }
+  return info;
+}
+
+GstMocapGestureMeta *
+gst_buffer_add_mocap_gesture_meta (GstBuffer * buffer)
+{
+  g_return_val_if_fail (GST_IS_BUFFER (buffer), NULL);
+  return (GstMocapGestureMeta *) gst_buffer_add_meta (buffer, GST_MOCAP_GESTURE_META_INFO, NULL);
+}

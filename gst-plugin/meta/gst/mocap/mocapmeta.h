@@ -356,4 +356,61 @@ GST_MOCAP_API GstMocapPoseMeta *gst_buffer_add_mocap_pose_meta (GstBuffer * buff
 GST_MOCAP_API GstMocapPoseMeta *gst_buffer_get_mocap_pose_meta (GstBuffer * buffer,
     gboolean ground_truth);
 
+/* ---------------------------------------------------------------------------------------------
+ * Gesture meta (gesture)
+ * ------------------------------------------------------------------------------------------- */
+
+#define GST_MOCAP_GESTURE_NAME_LEN 32
+#define GST_MOCAP_MAX_GESTURES 4
+
+/**
+ * GstMocapGesture:
+ * @name: the move: "transfigure", "crouch", "sidestep-left", "sidestep-right",
+ *   "swing-right-arm" or "raise-lower-arms" (NUL-terminated)
+ * @confidence: 0..1
+ * @start: when the move began (buffer timestamps, like PTS)
+ * @end: when it was recognised
+ */
+typedef struct {
+  gchar name[GST_MOCAP_GESTURE_NAME_LEN];
+  gfloat confidence;
+  GstClockTime start;
+  GstClockTime end;
+} GstMocapGesture;
+
+/**
+ * GstMocapGestureMeta:
+ * @meta: parent
+ * @n_recognised: moves recognised at this frame (usually 0 or 1)
+ * @recognised: those moves
+ * @has_last: whether any move was recognised up to this frame
+ * @last: the most recent move recognised up to this frame (for overlays)
+ *
+ * Not tied to the pixels: kept by every transform.
+ */
+typedef struct {
+  GstMeta meta;
+
+  guint n_recognised;
+  GstMocapGesture recognised[GST_MOCAP_MAX_GESTURES];
+  gboolean has_last;
+  GstMocapGesture last;
+} GstMocapGestureMeta;
+
+GST_MOCAP_API GType gst_mocap_gesture_meta_api_get_type (void);
+#define GST_MOCAP_GESTURE_META_API_TYPE (gst_mocap_gesture_meta_api_get_type ())
+GST_MOCAP_API const GstMetaInfo *gst_mocap_gesture_meta_get_info (void);
+#define GST_MOCAP_GESTURE_META_INFO (gst_mocap_gesture_meta_get_info ())
+
+/**
+ * gst_buffer_add_mocap_gesture_meta:
+ * @buffer: a writable buffer
+ *
+ * Returns: (transfer none): a new, empty gesture meta
+ */
+GST_MOCAP_API GstMocapGestureMeta *gst_buffer_add_mocap_gesture_meta (GstBuffer * buffer);
+
+#define gst_buffer_get_mocap_gesture_meta(b) \
+  ((GstMocapGestureMeta *) gst_buffer_get_meta ((b), GST_MOCAP_GESTURE_META_API_TYPE))
+
 G_END_DECLS
