@@ -1,11 +1,11 @@
 // Chamfer distance transforms for the silhouette pyramid.
 //
 // Why not cv::distanceTransform: the pyramid needs D(S) over the whole window and D(S̄) inside
-// the silhouette at 80×60, 160×120 and 320×240 every frame within a millisecond; OpenCV's 3×3
-// transform took 0.44 ms for the outside of one 320×240 level on this project's 2-core machine
-// (docs/benchmarks.md), ours computes both distances of that level in one pair of passes in
-// about a third of that. Both use Borgefors' optimal 3×3 weights (a = 0.955, b = 1.3693, as
-// OpenCV's DIST_MASK_3 for DIST_L2), so they agree (tested) to within float rounding.
+// the silhouette at 80×60, 160×120 and 320×240 every frame within a millisecond. On a 320×240
+// level OpenCV's 3×3 transform takes 0.43 ms for the outside and 0.15 ms for the inside; ours
+// computes both in one pair of passes in 0.28 ms (same run, docs/benchmarks.md). Both use
+// Borgefors' optimal 3×3 weights (a = 0.955, b = 1.3693, as OpenCV's DIST_MASK_3 for DIST_L2),
+// so they agree (tested) to within float rounding.
 #pragma once
 
 #include <opencv2/core.hpp>
