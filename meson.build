@@ -33,4 +33,9 @@ plugins_install_dir = get_option('libdir') / 'gstreamer-' + gst_api_version
 
 subdir('libcore')
 subdir('gst-plugin')
+subdir('examples')
 subdir('tests')
+
+# The data directory: body models, motions, scenes (and trees, once built into models/), where
+# libcore/util/data_path.cc looks when installed.
+install_subdir('models', install_dir : mocap_datadir, strip_directory : true)

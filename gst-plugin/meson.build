@@ -16,6 +16,7 @@ plugin_sources = files(
   'gstbgsubtract.cpp',
   'gstsilpyramid.cpp',
   'gstmocapsrc.cpp',
+  'gstposefilesink.cpp',
 )
 
 opencv_imgcodecs_dep = dependency('opencv4')

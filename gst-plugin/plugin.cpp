@@ -8,6 +8,7 @@
 
 #include "gstbgsubtract.h"
 #include "gstmocapsrc.h"
+#include "gstposefilesink.h"
 #include "gstsilpyramid.h"
 
 static gboolean
@@ -17,6 +18,7 @@ plugin_init (GstPlugin * plugin)
   ret |= GST_ELEMENT_REGISTER (bgsubtract, plugin);
   ret |= GST_ELEMENT_REGISTER (silpyramid, plugin);
   ret |= GST_ELEMENT_REGISTER (mocapsrc, plugin);
+  ret |= GST_ELEMENT_REGISTER (posefilesink, plugin);
   return ret;
 }
 

@@ -35,3 +35,4 @@ foreach t : gst_tests
 endforeach
 
 subdir('bench')
+subdir('export')

@@ -5,4 +5,6 @@ libcore_tests += [
   'mocap/retarget_test.cc',
   'mocap/motion_test.cc',
 ]
+libcore_sources += files('bvh_writer.cc')
+libcore_tests += ['mocap/bvh_writer_test.cc']
 libcore_benchmarks += ['mocap/bvh_bench.cc']
