@@ -21,6 +21,10 @@
  * #GstMocapSrc:loop the stream ends with the clip. Seeking in time works. With
  * #GstMocapSrc:is-live it produces frames at the pace of the clock, like a camera.
  *
+ * #GstMocapSrc:lead-in shows the empty background for a while before the person appears, so
+ * that bgsubtract can learn it; the ground truth of those frames has state `lost` (nobody in
+ * view).
+ *
  * To look like a camera rather than a rendering: #GstMocapSrc:noise (sensor noise),
  * #GstMocapSrc:jitter (loose clothing: the outline wobbles), #GstMocapSrc:lighting (the whole
  * image's brightness drifts). #GstMocapSrc:seed makes each variant reproducible: the same
@@ -90,6 +94,7 @@ enum {
   PROP_JITTER,
   PROP_LIGHTING,
   PROP_SEED,
+  PROP_LEAD_IN,
   PROP_CAMERA_HEIGHT,
   PROP_CAMERA_DISTANCE,
   PROP_CAMERA_TILT,
@@ -199,6 +204,9 @@ gst_mocap_src_set_property (GObject * object, guint prop_id, const GValue * valu
     case PROP_SEED:
       s.scene.seed = g_value_get_uint (value);
       break;
+    case PROP_LEAD_IN:
+      s.scene.lead_in = g_value_get_double (value);
+      break;
     case PROP_CAMERA_HEIGHT:
       s.placement.height = (float) g_value_get_double (value);
       break;
@@ -261,6 +269,9 @@ gst_mocap_src_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_SEED:
       g_value_set_uint (value, s.scene.seed);
+      break;
+    case PROP_LEAD_IN:
+      g_value_set_double (value, s.scene.lead_in);
       break;
     case PROP_CAMERA_HEIGHT:
       g_value_set_double (value, s.placement.height);
@@ -477,11 +488,19 @@ static void
 attach_truth (GstBuffer * buffer, const State & state, const mocap::SceneTruth & truth)
 {
   GstMocapPoseMeta *meta = gst_buffer_add_mocap_pose_meta (buffer);
-  meta->state = GST_MOCAP_TRACKING_TRACKING;
   meta->ground_truth = TRUE;
-  meta->confidence = 1.0f;
   meta->node_id = GST_MOCAP_NO_NODE;
   g_strlcpy (meta->body, state.body_name.c_str (), sizeof (meta->body));
+  meta->frame_width = (guint) state.info.width;
+  meta->frame_height = (guint) state.info.height;
+  if (!truth.present) {
+    /* the lead-in: nobody in view */
+    meta->state = GST_MOCAP_TRACKING_LOST;
+    meta->confidence = 0.0f;
+    return;
+  }
+  meta->state = GST_MOCAP_TRACKING_TRACKING;
+  meta->confidence = 1.0f;
   for (int c = 0; c < 3; c++)
     meta->root_position[c] = truth.root_camera[c];
   for (int j = 0; j < GST_MOCAP_N_JOINTS; j++) {
@@ -709,6 +728,11 @@ gst_mocap_src_class_init (GstMocapSrcClass * klass)
       g_param_spec_uint ("seed", "Seed",
           "Seed of the noise, jitter and lighting: the same seed gives the same video", 0,
           G_MAXUINT32, kSceneDefaults.seed, ready));
+  g_object_class_install_property (gobject_class, PROP_LEAD_IN,
+      g_param_spec_double ("lead-in", "Lead-in",
+          "Seconds of the empty background before the person appears (for bgsubtract to "
+          "learn it); their frames' ground truth has state lost: nobody in view", 0.0, 3600.0,
+          kSceneDefaults.lead_in, ready));
   g_object_class_install_property (gobject_class, PROP_CAMERA_HEIGHT,
       g_param_spec_double ("camera-height", "Camera height",
           "Height of the camera above the ground (mm)", 0.0, 10000.0,

@@ -48,7 +48,8 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
 }  // namespace
 
 bool SceneOptions::Check() const {
-  return std::isfinite(speed) && speed > 0.0 && speed <= 100.0 && sensor_noise >= 0.0f &&
+  return std::isfinite(speed) && speed > 0.0 && speed <= 100.0 && std::isfinite(lead_in) &&
+         lead_in >= 0.0 && sensor_noise >= 0.0f &&
          sensor_noise <= 100.0f && clothing_jitter >= 0.0f && clothing_jitter <= 200.0f &&
          lighting >= 0.0f && lighting <= 0.9f;
 }
@@ -86,7 +87,7 @@ SyntheticScene::SyntheticScene(BodyModel body, Motion motion, cv::Mat background
 
 double SyntheticScene::duration() const {
   return options_.loop ? std::numeric_limits<double>::infinity()
-                       : motion_.duration() / options_.speed;
+                       : options_.lead_in + motion_.duration() / options_.speed;
 }
 
 void SyntheticScene::jitter(double time, PosedBody& posed) const {
@@ -113,11 +114,45 @@ const cv::Mat& SyntheticScene::backgroundFor(cv::Size size) {
   return background_;
 }
 
+void SyntheticScene::composite(double time, std::uint64_t frame_index, cv::Size size,
+                               const cv::Mat* shaded, cv::Mat& rgb) {
+  // The body (if any) over the background, under the light of the moment, through a noisy
+  // sensor.
+  const cv::Mat& background = backgroundFor(size);
+  rgb.create(size, CV_8UC3);
+  const float gain = static_cast<float>(
+      1.0 + options_.lighting * (0.6 * std::sin(kTwoPi * time / 7.3 + light_phase_[0]) +
+                                 0.4 * std::sin(kTwoPi * time / 12.7 + light_phase_[1])));
+  const float noise_scale = options_.sensor_noise / kNoiseScale;
+  size_t cursor = mix(options_.seed, frame_index) % kNoiseSamples;
+  for (int y = 0; y < size.height; ++y) {
+    const cv::Vec4b* body = shaded ? shaded->ptr<cv::Vec4b>(y) : nullptr;
+    const cv::Vec3b* back = background.ptr<cv::Vec3b>(y);
+    cv::Vec3b* out = rgb.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < size.width; ++x) {
+      const bool on_body = body && body[x][3];
+      for (int c = 0; c < 3; ++c) {
+        const float value = on_body ? body[x][c] : back[x][c];
+        const float noisy = gain * value + noise_scale * noise_[cursor];
+        cursor = cursor + 1 == kNoiseSamples ? 0 : cursor + 1;
+        out[x][c] = cv::saturate_cast<std::uint8_t>(noisy);
+      }
+    }
+  }
+}
+
 bool SyntheticScene::render(double time, std::uint64_t frame_index, const Camera& camera,
                             Renderer& renderer, cv::Mat& rgb, SceneTruth& truth) {
-  const double motion_time = time * options_.speed;
+  const cv::Size size(camera.intrinsics.width, camera.intrinsics.height);
+  if (time < options_.lead_in) {
+    composite(time, frame_index, size, nullptr, rgb);
+    truth = SceneTruth();
+    return true;
+  }
+  const double motion_time = (time - options_.lead_in) * options_.speed;
   if (!options_.loop && motion_time > motion_.duration() + 1e-9) return false;
 
+  truth.present = true;
   truth.motion_time = motion_time;
   truth.pose = samplePose(motion_, motion_time, options_.loop);
   poseBody(body_, truth.pose, posed_);
@@ -127,29 +162,7 @@ bool SyntheticScene::render(double time, std::uint64_t frame_index, const Camera
 
   const cv::Mat shaded = renderer.renderShaded(mesh_, camera, shading_);
   const cv::Mat part_ids = renderer.renderPartIds(mesh_, camera);
-
-  // The body over the background, under the light of the moment, through a noisy sensor.
-  const cv::Size size(camera.intrinsics.width, camera.intrinsics.height);
-  const cv::Mat& background = backgroundFor(size);
-  rgb.create(size, CV_8UC3);
-  const float gain = static_cast<float>(
-      1.0 + options_.lighting * (0.6 * std::sin(kTwoPi * time / 7.3 + light_phase_[0]) +
-                                 0.4 * std::sin(kTwoPi * time / 12.7 + light_phase_[1])));
-  const float noise_scale = options_.sensor_noise / kNoiseScale;
-  size_t cursor = mix(options_.seed, frame_index) % kNoiseSamples;
-  for (int y = 0; y < size.height; ++y) {
-    const cv::Vec4b* body = shaded.ptr<cv::Vec4b>(y);
-    const cv::Vec3b* back = background.ptr<cv::Vec3b>(y);
-    cv::Vec3b* out = rgb.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < size.width; ++x) {
-      for (int c = 0; c < 3; ++c) {
-        const float value = body[x][3] ? body[x][c] : back[x][c];
-        const float noisy = gain * value + noise_scale * noise_[cursor];
-        cursor = cursor + 1 == kNoiseSamples ? 0 : cursor + 1;
-        out[x][c] = cv::saturate_cast<std::uint8_t>(noisy);
-      }
-    }
-  }
+  composite(time, frame_index, size, &shaded, rgb);
 
   // The truth, in the pose meta's conventions.
   truth.world = posed_.joints;

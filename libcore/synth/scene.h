@@ -33,6 +33,9 @@ struct SceneOptions {
   /// Lighting changes: the whole image's brightness drifts by up to ± this fraction, slowly
   /// (periods of 5 to 13 s), as when clouds pass.
   float lighting = 0.0f;
+  /// Seconds of the empty background before the motion starts (the person steps in after the
+  /// background has been learnt, as a user of the real thing would).
+  double lead_in = 0.0;
   /// Seeds the noise, the jitter and the lighting: one seed, one video.
   std::uint32_t seed = 0;
 
@@ -41,6 +44,7 @@ struct SceneOptions {
 
 /// @brief The truth about one frame, in the conventions of the pose meta.
 struct SceneTruth {
+  bool present = false;      ///< false during the lead-in: nobody in view, the rest is empty
   double motion_time = 0.0;  ///< seconds into the clip
   Pose pose;                 ///< world frame (body/pose.h)
   JointTransforms world;     ///< forward kinematics of `pose`
@@ -64,7 +68,7 @@ class SyntheticScene {
   const Motion& motion() const { return motion_; }
   const SceneOptions& options() const { return options_; }
 
-  /// @brief Seconds of video the clip lasts at this speed (infinite when looping).
+  /// @brief Seconds of video: the lead-in and the clip at this speed (infinite when looping).
   double duration() const;
 
   /// @brief The frame `frame_index` at video time `time` (seconds): an RGB image (CV_8UC3, R, G, B
@@ -75,6 +79,8 @@ class SyntheticScene {
 
  private:
   void jitter(double time, PosedBody& posed) const;
+  void composite(double time, std::uint64_t frame_index, cv::Size size, const cv::Mat* shaded,
+                 cv::Mat& rgb);
   const cv::Mat& backgroundFor(cv::Size size);
 
   BodyModel body_;

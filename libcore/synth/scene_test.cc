@@ -233,6 +233,16 @@ START_TEST(test_ends_with_the_clip_unless_looping) {
   ck_assert(std::isinf(b.duration()));
   ck_assert(b.render(m.duration() * 2.5, 2, camera, renderer, rgb, t));
   ck_assert(std::fabs(t.motion_time - m.duration() * 2.5) < 1e-9);
+  // a lead-in of empty background, then the clip from its start
+  SceneOptions late;
+  late.lead_in = 1.0;
+  SyntheticScene c(body(), m, cv::Mat(), late);
+  ck_assert(std::fabs(c.duration() - (1.0 + m.duration())) < 1e-9);
+  ck_assert(c.render(0.5, 3, camera, renderer, rgb, t));
+  ck_assert(!t.present);
+  ck_assert_int_eq(cv::countNonZero(rgb.reshape(1) != 128), 0);
+  ck_assert(c.render(1.25, 4, camera, renderer, rgb, t));
+  ck_assert(t.present && std::fabs(t.motion_time - 0.25) < 1e-9);
 }
 END_TEST
 
