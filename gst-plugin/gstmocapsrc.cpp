@@ -52,6 +52,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -121,7 +122,8 @@ struct State {
   GstVideoInfo rgb_info;
   GstVideoConverter *converter = nullptr;
   mocap::Camera camera;
-  cv::Mat rgb;
+  std::vector<guint8> rgb_memory;       /* the frame as rendered, rows padded as rgb_info says */
+  cv::Mat rgb;                  /* a view of rgb_memory */
   guint64 frame = 0;            /* the next frame to render */
   /* where the last seek went; turned into a frame once the rate is known */
   GstClockTime seek_position = 0;
@@ -468,7 +470,11 @@ gst_mocap_src_set_caps (GstBaseSrc * src, GstCaps * caps)
   state->info = info;
   state->rgb_info = rgb_info;
   state->camera = camera;
-  state->rgb.create (info.height, info.width, CV_8UC3);
+  /* the rendered frame in memory laid out as rgb_info says (rows padded to 4 bytes), so that it
+   * maps as a GstVideoFrame whatever the width */
+  state->rgb_memory.assign (GST_VIDEO_INFO_SIZE (&rgb_info), 0);
+  state->rgb = cv::Mat (info.height, info.width, CV_8UC3, state->rgb_memory.data (),
+      GST_VIDEO_INFO_PLANE_STRIDE (&rgb_info, 0));
   state->negotiated = true;
   gst_base_src_set_blocksize (src, (guint) GST_VIDEO_INFO_SIZE (&info));
   GST_INFO_OBJECT (self, "%dx%d %s at %d/%d fps, focal length %.1f px", info.width,
@@ -569,18 +575,26 @@ gst_mocap_src_fill (GstPushSrc * src, GstBuffer * buffer)
   }
 
   GstVideoFrame out, in;
-  GstBuffer *rgb = gst_buffer_new_wrapped_full (GST_MEMORY_FLAG_READONLY, state->rgb.data,
-      state->rgb.total () * 3, 0, state->rgb.total () * 3, NULL, NULL);
-  GstVideoInfo rgb_info = state->rgb_info;
-  rgb_info.stride[0] = (gint) state->rgb.step[0];
-  const gboolean mapped = gst_video_frame_map (&in, &rgb_info, rgb, GST_MAP_READ);
-  if (mapped && gst_video_frame_map (&out, &state->info, buffer, GST_MAP_WRITE)) {
-    gst_video_converter_frame (state->converter, &in, &out);
-    gst_video_frame_unmap (&out);
-  }
-  if (mapped)
+  GstBuffer *rgb = gst_buffer_new_wrapped_full (GST_MEMORY_FLAG_READONLY,
+      state->rgb_memory.data (), state->rgb_memory.size (), 0, state->rgb_memory.size (), NULL,
+      NULL);
+  bool converted = false;
+  if (gst_video_frame_map (&in, &state->rgb_info, rgb, GST_MAP_READ)) {
+    if (gst_video_frame_map (&out, &state->info, buffer, GST_MAP_WRITE)) {
+      gst_video_converter_frame (state->converter, &in, &out);
+      gst_video_frame_unmap (&out);
+      converted = true;
+    }
     gst_video_frame_unmap (&in);
+  }
   gst_buffer_unref (rgb);
+  if (!converted) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED, ("Cannot write frame %" G_GUINT64_FORMAT ".", frame),
+        ("The output buffer (%" G_GSIZE_FORMAT " bytes) does not hold a %dx%d %s frame.",
+            gst_buffer_get_size (buffer), state->info.width, state->info.height,
+            gst_video_format_to_string (GST_VIDEO_INFO_FORMAT (&state->info))));
+    return GST_FLOW_ERROR;
+  }
 
   attach_truth (buffer, *state, truth);
   GST_BUFFER_PTS (buffer) = pts;

@@ -17,6 +17,8 @@ plugin_sources = files(
   'gstsilpyramid.cpp',
   'gstmocapsrc.cpp',
   'gstposefilesink.cpp',
+  'gstgesture.cpp',
+  'gstposeoverlay.cpp',
 )
 
 opencv_imgcodecs_dep = dependency('opencv4')

@@ -7,8 +7,10 @@
 #include <gst/gst.h>
 
 #include "gstbgsubtract.h"
+#include "gstgesture.h"
 #include "gstmocapsrc.h"
 #include "gstposefilesink.h"
+#include "gstposeoverlay.h"
 #include "gstsilpyramid.h"
 
 static gboolean
@@ -19,6 +21,8 @@ plugin_init (GstPlugin * plugin)
   ret |= GST_ELEMENT_REGISTER (silpyramid, plugin);
   ret |= GST_ELEMENT_REGISTER (mocapsrc, plugin);
   ret |= GST_ELEMENT_REGISTER (posefilesink, plugin);
+  ret |= GST_ELEMENT_REGISTER (gesture, plugin);
+  ret |= GST_ELEMENT_REGISTER (poseoverlay, plugin);
   return ret;
 }
 

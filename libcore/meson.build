@@ -21,6 +21,8 @@ subdir('background')
 subdir('silhouette')
 subdir('render')
 subdir('synth')
+subdir('gesture')
+subdir('overlay')
 
 libcore = static_library('mocapcore', libcore_sources,
   include_directories : libcore_inc,
@@ -48,6 +50,7 @@ if check_dep.found()
       dependencies : [libcore_dep, check_dep],
       cpp_args : libcore_args,
       install : false)
-    test(name, exe, suite : 'libcore', env : ['CK_DEFAULT_TIMEOUT=120'], timeout : 300)
+    # CK_FORK=no: rendering tests share one OSMesa state, which does not survive a fork
+    test(name, exe, suite : 'libcore', env : ['CK_DEFAULT_TIMEOUT=120', 'CK_FORK=no'], timeout : 300)
   endforeach
 endif

@@ -20,6 +20,8 @@ gst_tests = [
   ['bgsubtract', 'elements/bgsubtract.cpp', []],
   ['silpyramid', 'elements/silpyramid.cpp', []],
   ['mocapsrc', 'elements/mocapsrc.cpp', [gstapp_dep, gstbase_dep]],
+  ['gesture', 'elements/gesture.cpp', [gstapp_dep]],
+  ['poseoverlay', 'elements/poseoverlay.cpp', [gstapp_dep, opencv_dep]],
   ['mocapmeta', 'meta/mocapmeta.cpp', []],
   ['pipelines-foundation', 'pipelines/foundation.cpp', []],
 ]

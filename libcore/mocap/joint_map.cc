@@ -20,8 +20,17 @@ struct BuiltinMap {
 // MakeHuman's cmu_mb rig: LowerBack +5 cm, Spine +21, Spine1 +36 (the shoulders hang from it),
 // Neck +52, Neck1 +57, Head +63). Where a source has no joint for one of ours (the DAZ skeleton
 // has no toe, the Biovision one no hand segments), ours keeps its rest pose.
+// Our own skeleton, as bvh_writer writes it (posefilesink's BVH, the move clips): every joint by
+// its name.
+BuiltinMap ownSkeletonMap() {
+  BuiltinMap map{"gst-mocap", {"Hips", "LeftUpLeg", "LowerBack", "Neck1", "LeftHandFinger1", "RightHandFinger1"}, {}};
+  for (int j = 0; j < kNumJoints; ++j) map.pairs.emplace_back(kJointNames[j].data(), static_cast<Joint>(j));
+  return map;
+}
+
 const std::vector<BuiltinMap>& builtinMaps() {
   static const std::vector<BuiltinMap> maps = {
+      ownSkeletonMap(),
       {"cgspeed-3dsmax",
        {"Hips", "LHipJoint", "LeftHip", "LeftKnee", "LeftElbow", "lowerback", "Chest"},
        {{"Hips", Joint::HIPS},

@@ -54,6 +54,8 @@ std::vector<std::string> builtinJointMapNames();
 JointMap builtinJointMap(const std::string& name);
 
 /// @brief The first built-in map whose key joints the BVH has:
+///  - "gst-mocap": our own 27-joint skeleton, as bvh_writer.h writes it (posefilesink's BVH
+///    export, the move clips of models/motions/moves): every joint by its own name;
 ///  - "cgspeed-3dsmax": B. Hahne's cgspeed conversion, 3ds Max flavour (131_*.bvh: LeftCollar,
 ///    LeftShoulder = upper arm, LeftElbow, lowerback, Chest, Chest2; rest pose arms down);
 ///  - "cgspeed-motionbuilder": the cgspeed MotionBuilder flavour, most CMU files (LHipJoint,

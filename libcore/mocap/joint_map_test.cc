@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include "mocap/bvh_writer.h"
 #include "mocap/test_support.h"
 
 #include "check_main.h"  // last: Check's macros (fail) clash with the standard headers
@@ -134,7 +135,26 @@ START_TEST(test_builtin_maps_fit_the_clips) {
   const JointMap max = builtinJointMap("cgspeed-3dsmax");
   for (const JointMapEntry& e : max.entries)
     if (e.source == "LeftShoulder") ck_assert(e.target == Joint::LEFT_ARM);
-  ck_assert_int_eq(builtinJointMapNames().size(), 5);
+  ck_assert_int_eq(builtinJointMapNames().size(), 6);
+}
+END_TEST
+
+// What we write ourselves (posefilesink, the move clips) reads back through its own map.
+START_TEST(test_our_own_bvh_is_recognised) {
+  RestSkeleton skeleton;
+  skeleton.joints[0] = glm::vec3(0, 1000, 0);
+  for (int j = 1; j < kNumJoints; ++j)
+    skeleton.joints[j] = skeleton.joints[kJointParents[j]] + glm::vec3(10.0f * (j % 3) - 10.0f, 80, 5);
+  std::vector<Pose> poses(3, Pose::rest(skeleton));
+  poses[1].rotations[index(Joint::LEFT_ARM)] = glm::angleAxis(0.5f, glm::vec3(0, 0, 1));
+  const Bvh bvh = parseBvh(formatBvh(skeleton, poses, BvhWriteOptions{}), "ours.bvh");
+  const JointMap map = detectJointMap(bvh);
+  ck_assert_str_eq(map.name.c_str(), "gst-mocap");
+  const std::array<int, kNumJoints> resolved = resolveJointMap(map, bvh);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const std::string expected(kJointNames[j]);
+    ck_assert_str_eq(bvh.joints[resolved[j]].name.c_str(), expected.c_str());
+  }
 }
 END_TEST
 
@@ -145,6 +165,7 @@ static Suite* joint_map_suite(void) {
   tcase_add_test(tc, test_map_errors);
   tcase_add_test(tc, test_resolve_against_bvh);
   tcase_add_test(tc, test_builtin_maps_fit_the_clips);
+  tcase_add_test(tc, test_our_own_bvh_is_recognised);
   suite_add_tcase(s, tc);
   return s;
 }

@@ -128,6 +128,24 @@ GST_START_TEST (test_caps_size_rate_and_format)
     fail_unless (std::fabs ((a->joints_2d[j][0] + 0.5f) / 2 - 0.5f - b->joints_2d[j][0]) < 0.05f);
     fail_unless (std::fabs (a->joints_3d[j][1] - b->joints_3d[j][1]) < 1e-3f);
   }
+  /* odd sizes (rows not a multiple of 4 bytes) are drawn too, not left black */
+  Run odd;
+  run ("mocapsrc " + short_motion () + " num-buffers=2 background=grey ! "
+      "video/x-raw,format=RGB,width=161,height=121", odd);
+  fail_unless (odd.error == NULL && odd.samples.size () == 2);
+  {
+    GstMapInfo map;
+    GstBuffer *b = odd.buffer (1);
+    gst_buffer_map (b, &map, GST_MAP_READ);
+    guint grey = 0, body = 0;
+    for (gsize i = 0; i + 2 < map.size; i += 3) {
+      const bool is_grey = ABS (map.data[i] - 128) < 3 && ABS (map.data[i + 1] - 128) < 3;
+      grey += is_grey;
+      body += !is_grey && (map.data[i] | map.data[i + 1] | map.data[i + 2]);
+    }
+    gst_buffer_unmap (b, &map);
+    fail_unless (grey > 161 * 121 / 2 && body > 200, "grey %u, body %u", grey, body);
+  }
   /* frame 2 at 15 fps is frame 4 at 30 fps */
   Run at30;
   run ("mocapsrc " + short_motion () + " num-buffers=5 ! video/x-raw,width=320,height=240,"
