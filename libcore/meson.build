@@ -23,6 +23,7 @@ subdir('render')
 subdir('synth')
 subdir('gesture')
 subdir('overlay')
+subdir('tree')
 
 libcore = static_library('mocapcore', libcore_sources,
   include_directories : libcore_inc,
@@ -34,6 +35,10 @@ libcore = static_library('mocapcore', libcore_sources,
 libcore_dep = declare_dependency(link_with : libcore,
   include_directories : libcore_inc,
   dependencies : libcore_deps)
+
+# mocap-tree: builds and describes tree files (libcore/tree/).
+mocap_tree_exe = executable('mocap-tree', mocap_tree_sources, dependencies : libcore_dep, cpp_args : libcore_args,
+  install : true)
 
 foreach b : libcore_benchmarks
   executable(b.split('/')[-1].replace('.cc', ''), b, dependencies : libcore_dep,
