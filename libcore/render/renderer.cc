@@ -295,6 +295,7 @@ class Renderer::Impl {
   };
 
   void makeCurrent();
+  void releaseCurrent();
   void destroyContext();
   Program buildProgram(const char* vertex_source, const char* fragment_source);
   GLuint compile(GLenum type, const char* source);
@@ -391,6 +392,7 @@ Renderer::Impl::Impl(const RendererOptions& options) : options_(options) {
     gl_.FrontFace(GL_CW);
     if (options_.cull_back_faces) gl_.Enable(GL_CULL_FACE);
     checkGlError("setting up");
+    releaseCurrent();
   } catch (...) {
     destroyContext();
     throw;
@@ -414,6 +416,12 @@ void Renderer::Impl::makeCurrent() {
   if (!OSMesaMakeCurrent(context_, window_pixel_.data(), GL_UNSIGNED_BYTE, 1, 1))
     throw std::runtime_error("Renderer: OSMesaMakeCurrent failed");
 }
+
+// Left current, a context is bound to a thread that may end (a GStreamer streaming thread
+// does, at every state change to NULL) and then be destroyed from another: OSMesa (Mesa 22)
+// then crashes in the next context's first OSMesaMakeCurrent on a new thread. So no context
+// stays current between calls.
+void Renderer::Impl::releaseCurrent() { OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0); }
 
 void Renderer::Impl::checkGlError(const char* where) {
   const GLenum error = gl_.GetError();
@@ -695,6 +703,7 @@ std::vector<cv::Mat> Renderer::Impl::render(Output output,
                    all.ptr(begin * height));
   }
   checkGlError("rendering");
+  releaseCurrent();
   return images;
 }
 

@@ -251,6 +251,24 @@ Tree Tree::load(const std::string& path, const std::string& expected_body) {
       fail(path, "corrupt: level " + str(l + 1) + " has nodes without a parent");
   }
 
+  // Members: every stored pose in exactly one stored leaf, each leaf at least one.
+  {
+    const LevelRecord& leaves = h.levels[h.level_count - 1];
+    const std::uint64_t stored_poses = tree.mirrored_ ? h.pose_count / 2 : h.pose_count;
+    if (h.pose_count == 0 || (tree.mirrored_ && h.pose_count % 2)) fail(path, "corrupt: pose count " + str(h.pose_count));
+    checkSection(path, "member", h.members, size, stored_poses * sizeof(treefile::MemberRecord));
+    checkSection(path, "member index", h.member_index, size, (std::uint64_t{leaves.stored_count} + 1) * 4);
+    tree.members_ = reinterpret_cast<const treefile::MemberRecord*>(base + h.members.offset);
+    tree.member_index_ = reinterpret_cast<const std::uint32_t*>(base + h.member_index.offset);
+    if (tree.member_index_[0] != 0 || tree.member_index_[leaves.stored_count] != stored_poses)
+      fail(path, "corrupt: the member index does not cover the poses");
+    for (std::uint32_t i = 0; i < leaves.stored_count; ++i)
+      if (tree.member_index_[i + 1] <= tree.member_index_[i]) fail(path, "corrupt: leaf " + str(leaves.first_node + i) + "'s members");
+    for (std::uint64_t m = 0; m < stored_poses; ++m)
+      if (tree.members_[m].config >= h.config_count || tree.members_[m].reserved != 0)
+        fail(path, "corrupt: member pose " + str(m));
+  }
+
   // Strings: the motions, then "key=value" notes.
   {
     const std::uint8_t* p = base + h.strings.offset;
@@ -282,20 +300,55 @@ Tree Tree::load(const std::string& path, const std::string& expected_body) {
 // ---------------------------------------------------------------------------------------------
 // Accessors
 
-Pose Tree::pose(std::uint32_t n) const {
-  const Ref r = ref(n);
-  const treefile::ConfigRecord& c = configs_[r.rec->config];
+namespace {
+
+float headingRadians(std::uint16_t h, bool mirrored) {
+  // a mirror image turns the other way: its heading is negated
+  const std::uint16_t k = mirrored ? static_cast<std::uint16_t>(65536u - h) : h;
+  return static_cast<float>(k) * (6.28318530718f / 65536.0f);
+}
+
+}  // namespace
+
+Pose Tree::decode(std::uint32_t config_index, std::uint16_t heading, bool mirrored) const {
+  const treefile::ConfigRecord& c = configs_[config_index];
   PoseConfig config;
   config.height = c.height;
   for (int j = 0; j < kNumJoints; ++j) config.rotations[static_cast<std::size_t>(j)] = treefile::unpackQuat(c.rotations[j]);
-  const Pose pose = toPose(config, static_cast<float>(r.rec->heading) * (6.28318530718f / 65536.0f));
-  return r.mirrored ? mirrorPose(pose) : pose;
+  const Pose pose = toPose(config, static_cast<float>(heading) * (6.28318530718f / 65536.0f));
+  return mirrored ? mirrorPose(pose) : pose;
+}
+
+Pose Tree::pose(std::uint32_t n) const {
+  const Ref r = ref(n);
+  return decode(r.rec->config, r.rec->heading, r.mirrored);
 }
 
 float Tree::heading(std::uint32_t n) const {
   const Ref r = ref(n);
-  const std::uint16_t h = r.mirrored ? static_cast<std::uint16_t>(65536u - r.rec->heading) : r.rec->heading;
-  return static_cast<float>(h) * (6.28318530718f / 65536.0f);
+  return headingRadians(r.rec->heading, r.mirrored);
+}
+
+const treefile::MemberRecord& Tree::member(std::uint32_t n, std::uint32_t i, bool* mirrored) const {
+  const Ref r = ref(n);
+  if (r.level + 1 != levelCount()) throw std::out_of_range("node " + std::to_string(n) + " is not a leaf");
+  const std::uint32_t leaf = r.stored - records_.back().stored_first;
+  if (i >= member_index_[leaf + 1] - member_index_[leaf])
+    throw std::out_of_range("leaf " + std::to_string(n) + " has no member " + std::to_string(i));
+  *mirrored = r.mirrored;
+  return members_[member_index_[leaf] + i];
+}
+
+Pose Tree::memberPose(std::uint32_t n, std::uint32_t i) const {
+  bool mirrored = false;
+  const treefile::MemberRecord& m = member(n, i, &mirrored);
+  return decode(m.config, m.heading, mirrored);
+}
+
+float Tree::memberHeading(std::uint32_t n, std::uint32_t i) const {
+  bool mirrored = false;
+  const std::uint16_t heading = member(n, i, &mirrored).heading;  // sets `mirrored` first
+  return headingRadians(heading, mirrored);
 }
 
 float Tree::poseSpread(std::uint32_t n, BodyPart p) const {

@@ -115,6 +115,22 @@ class Tree {
   /// @brief The largest difference of the root's height, mm (rounded up to 4 mm).
   float rootHeightSpread(std::uint32_t n) const;
 
+  /// @brief The poses of the database that a leaf stands for (its cluster's members, the
+  /// medoid among them): their silhouettes are all within radius() of the leaf's. 0 for an
+  /// inner node. Poses whose silhouettes match can still differ where a silhouette cannot
+  /// tell — a body seen from behind looks like its mirror image from the front — which is what
+  /// the tracker's prior chooses between.
+  std::uint32_t memberCount(std::uint32_t n) const {
+    const Ref r = ref(n);
+    if (r.level + 1 != levelCount()) return 0;
+    const std::uint32_t leaf = r.stored - records_.back().stored_first;
+    return member_index_[leaf + 1] - member_index_[leaf];
+  }
+  /// @brief Member i (< memberCount(n)) of leaf n, decoded as pose(n) is.
+  Pose memberPose(std::uint32_t n, std::uint32_t i) const;
+  /// @brief Its heading, radians in [0, 2π).
+  float memberHeading(std::uint32_t n, std::uint32_t i) const;
+
   /// @brief The node's silhouette at its level's resolution, row by row: calls
   /// f(row, x0, x1) for every run [x0, x1) of foreground, rows in increasing order, runs in
   /// increasing x within a row. A few nanoseconds a run (docs/tree.md).
@@ -171,6 +187,8 @@ class Tree {
     const std::uint32_t stored = lr.stored_first + local;
     return {nodes_ + stored, stored, l, mirrored};
   }
+  const treefile::MemberRecord& member(std::uint32_t n, std::uint32_t i, bool* mirrored) const;
+  Pose decode(std::uint32_t config, std::uint16_t heading, bool mirrored) const;
   // A stored node's global index `g` of level l, or its mirror image's.
   std::uint32_t mirrorIn(std::uint32_t g, int l, bool mirrored) const {
     return mirrored ? g + records_[static_cast<std::size_t>(l)].stored_count : g;
@@ -184,6 +202,8 @@ class Tree {
   const treefile::NodeRecord* nodes_ = nullptr;
   const treefile::SpreadRecord* spreads_ = nullptr;
   const treefile::ConfigRecord* configs_ = nullptr;
+  const treefile::MemberRecord* members_ = nullptr;
+  const std::uint32_t* member_index_ = nullptr;  // per stored leaf, and the end
   const std::uint8_t* silhouettes_ = nullptr;
   std::uint32_t node_count_ = 0;
   std::uint32_t pose_count_ = 0;

@@ -404,6 +404,11 @@ void align8(std::vector<std::uint8_t>& out) {
   while (out.size() % 8) out.push_back(0);
 }
 
+// A heading (radians) in the file's units, 2π/65536.
+std::uint16_t headingUnits(float heading) {
+  return static_cast<std::uint16_t>(static_cast<std::uint32_t>(std::lround(heading * (65536.0 / 6.283185307179586))) & 0xffffu);
+}
+
 std::uint8_t quantiseUp(float value, float unit) {
   const float q = std::ceil(value / unit - 1e-4f);
   return static_cast<std::uint8_t>(std::clamp(q, 0.0f, 255.0f));
@@ -485,7 +490,7 @@ std::size_t writeTree(BuiltTree& tree, const std::string& path) {
     r.config = e.config;
     r.radius = n.radius;
     r.area = s.area;
-    r.heading = static_cast<std::uint16_t>(static_cast<std::uint32_t>(std::lround(e.heading * (65536.0 / 6.283185307179586))) & 0xffffu);
+    r.heading = headingUnits(e.heading);
     r.child_count = static_cast<std::uint16_t>(n.child_count);
     if (n.child_count > 0xffffu) throw TreeError(path + ": a node has more than 65535 children; raise the finer level's cluster distance");
     r.top = static_cast<std::uint16_t>(s.top);
@@ -530,6 +535,31 @@ std::size_t writeTree(BuiltTree& tree, const std::string& path) {
     while (file.size() % 4) file.push_back(0);
   }
   h.strings.bytes = file.size() - h.strings.offset;
+  align8(file);
+  // The leaves' members, leaf by leaf, and where each leaf's start.
+  const BuiltTree::LevelInfo& leaves = tree.levels.back();
+  std::vector<std::uint32_t> member_index;
+  member_index.reserve(leaves.count + 1);
+  h.members.offset = file.size();
+  std::uint32_t member_count = 0;
+  for (std::uint32_t i = leaves.first; i < leaves.first + leaves.count; ++i) {
+    member_index.push_back(member_count);
+    for (const std::uint32_t p : tree.nodes[i].members) {
+      const PoseDatabase::Entry& e = tree.database.poses[p];
+      MemberRecord m{};
+      m.config = e.config;
+      m.heading = headingUnits(e.heading);
+      appendRecord(file, m);
+      ++member_count;
+    }
+  }
+  member_index.push_back(member_count);
+  if (member_count != tree.database.poses.size()) throw TreeError(path + ": the leaves do not hold every pose once");
+  h.members.bytes = file.size() - h.members.offset;
+  align8(file);
+  h.member_index.offset = file.size();
+  for (const std::uint32_t k : member_index) appendRecord(file, k);
+  h.member_index.bytes = file.size() - h.member_index.offset;
   align8(file);
   h.file_bytes = file.size();
   std::memcpy(file.data(), &h, sizeof h);

@@ -17,7 +17,7 @@ namespace mocap {
 namespace treefile {
 
 inline constexpr char kMagic[8] = {'M', 'O', 'C', 'A', 'P', 'T', 'R', 'E'};
-inline constexpr std::uint32_t kVersion = 1;
+inline constexpr std::uint32_t kVersion = 2;
 inline constexpr int kMaxLevels = 4;
 inline constexpr std::size_t kBodyNameBytes = 32;
 /// The second half of every level is the first half's mirror image (tree.h).
@@ -62,7 +62,9 @@ struct Header {
   Section configs;      ///< ConfigRecord per configuration
   Section silhouettes;  ///< the span codes (span_code.h), one after another in node order
   Section strings;      ///< per string: uint32 length, bytes, zero padding to 4
-  std::uint8_t reserved[56];
+  Section members;      ///< MemberRecord per stored pose, grouped by stored leaf in node order
+  Section member_index; ///< per stored leaf its first member, then the member count: uint32s
+  std::uint8_t reserved[24];
 };
 static_assert(sizeof(Header) == 400, "the header's layout is part of the file format");
 
@@ -78,6 +80,14 @@ struct NodeRecord {
   std::uint16_t top, bottom;        ///< silhouette rows [top, bottom)
 };
 static_assert(sizeof(NodeRecord) == 32, "the node record's layout is part of the file format");
+
+/// A pose of the database: a member of a leaf (its configuration turned to its heading).
+struct MemberRecord {
+  std::uint32_t config;   ///< index into the configurations
+  std::uint16_t heading;  ///< 2π/65536 a unit
+  std::uint16_t reserved; ///< zero
+};
+static_assert(sizeof(MemberRecord) == 8, "the member record's layout is part of the file format");
 
 inline constexpr int kSpreadParts = 14;
 /// Spreads quantised upwards, so that they never understate: angles in π/255 rad, height in 4 mm.

@@ -86,6 +86,10 @@ std::uint64_t useEverything(const Tree& t) {
              (child == kNoTreeNode || child + t.childCount(n) <= t.nodeCount());
     s += parent + child;
     if (n % 5 == 0) s += static_cast<std::uint64_t>(std::max(0.0f, t.pose(n).root.y));
+    const std::uint32_t members = t.memberCount(n);
+    inside = inside && (members == 0) == (l + 1 < t.levelCount());
+    for (std::uint32_t i = 0; i < members; i += 3)
+      s += static_cast<std::uint64_t>(std::max(0.0f, t.memberPose(n, i).root.y) + t.memberHeading(n, i));
   }
   ck_assert(inside);
   return s;
@@ -118,6 +122,7 @@ START_TEST(test_round_trip) {
   ck_assert(t.note("poses") == "3000");
   ck_assert(t.note("held-out") == "none (motions given)");
   const double quantum = 2.0 * 3.14159265 / 255.0 / 2.0 + 1e-6;
+  std::uint32_t members = 0, medoid_found = 0;
   for (int l = 0; l < 3; ++l) {
     const TreeLevel& lv = t.level(l);
     const BuiltTree::LevelInfo& bl = b.levels[static_cast<std::size_t>(l)];
@@ -164,8 +169,31 @@ START_TEST(test_round_trip) {
       }
       ck_assert(t.rootHeightSpread(n) >= bn.height_spread - 1e-3f);
       ck_assert(t.rootRotationSpread(n) >= bn.root_spread - 1e-6f);
+      // Members: a leaf's are its cluster's, mirrored with it, in the built order; inner nodes
+      // have none.
+      ck_assert_uint_eq(t.memberCount(n), l == 2 ? bn.members.size() : 0u);
+      for (std::uint32_t i = 0; i < t.memberCount(n); ++i) {
+        const Pose m = b.database.pose(bn.members[i]), want_m = mirror ? mirrorPose(m) : m;
+        const Pose got_m = t.memberPose(n, i);
+        for (int j = 0; j < kNumJoints; ++j)
+          ck_assert_float_lt(2.0f * std::acos(std::min(1.0f, std::fabs(glm::dot(got_m.rotations[j], want_m.rotations[j])))),
+                             glm::radians(0.3f));
+        // the heading it was turned to (for a body upside down, headingOf its rotation is
+        // another matter: the twist about the vertical is then ill-defined)
+        const float entry = b.database.poses[bn.members[i]].heading, want_h = mirror ? -entry : entry;
+        ck_assert_float_lt(std::fabs(std::remainder(t.memberHeading(n, i) - want_h, 6.2831853f)), 1e-3f);
+        const glm::vec3 up = glm::mat3_cast(got_m.rotations[0]) * glm::vec3(0, 1, 0);
+        if (up.y > 0.7f)  // upright: the pose faces where it was turned
+          ck_assert_float_lt(std::fabs(std::remainder(t.memberHeading(n, i) - headingOf(got_m.rotations[0]), 6.2831853f)), 2e-2f);
+        members += 1;
+        medoid_found += bn.members[i] == bn.pose;
+      }
     }
   }
+  // every pose of the database in exactly one leaf, and each leaf's medoid among its members
+  ck_assert_uint_eq(members, t.poseCount());
+  ck_assert_uint_eq(medoid_found, t.level(2).node_count);
+  ck_assert_int_eq(t.memberCount(0), 0);
 }
 END_TEST
 
@@ -236,7 +264,7 @@ START_TEST(test_corruption_behind_a_valid_checksum) {
   // Targets: the header, then the start of every section, then anywhere.
   std::vector<std::size_t> targets;
   for (std::size_t i = 0; i < sizeof(treefile::Header); i += 2) targets.push_back(i);
-  for (const treefile::Section& s : {h->nodes, h->spreads, h->configs, h->silhouettes, h->strings})
+  for (const treefile::Section& s : {h->nodes, h->spreads, h->configs, h->silhouettes, h->strings, h->members, h->member_index})
     for (std::size_t i = 0; i < 40 && i < s.bytes; ++i) targets.push_back(s.offset + i);
   for (int k = 0; k < 100; ++k) targets.push_back(rng() % file_bytes.size());
   for (const std::size_t at : targets) {
@@ -270,7 +298,7 @@ START_TEST(test_wrong_magic_version_and_body) {
   const std::uint32_t version = treefile::kVersion + 1;
   std::memcpy(bad.data() + offsetof(treefile::Header, version), &version, 4);
   fixChecksum(bad);
-  ck_assert(rejected(writeBytes(bad, "version"), "version 2"));
+  ck_assert(rejected(writeBytes(bad, "version"), "version " + std::to_string(treefile::kVersion + 1)));
   ck_assert(rejected(tree_path, "not 'B3'", "B3"));
   ck_assert(rejected(scratch + "/missing.mtree", "cannot open"));
   ck_assert(rejected(writeBytes({}, "empty"), "truncated"));
