@@ -16,6 +16,8 @@ plugin_sources = files(
   'gstbgsubtract.cpp',
   'gstsilpyramid.cpp',
   'gstmocapsrc.cpp',
+  'gsttreefilter.cpp',
+  'gstposeeval.cpp',
   'gstposefilesink.cpp',
   'gstgesture.cpp',
   'gstposeoverlay.cpp',

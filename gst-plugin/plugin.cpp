@@ -9,6 +9,8 @@
 #include "gstbgsubtract.h"
 #include "gstgesture.h"
 #include "gstmocapsrc.h"
+#include "gstposeeval.h"
+#include "gsttreefilter.h"
 #include "gstposefilesink.h"
 #include "gstposeoverlay.h"
 #include "gstsilpyramid.h"
@@ -20,6 +22,8 @@ plugin_init (GstPlugin * plugin)
   ret |= GST_ELEMENT_REGISTER (bgsubtract, plugin);
   ret |= GST_ELEMENT_REGISTER (silpyramid, plugin);
   ret |= GST_ELEMENT_REGISTER (mocapsrc, plugin);
+  ret |= GST_ELEMENT_REGISTER (treefilter, plugin);
+  ret |= GST_ELEMENT_REGISTER (poseeval, plugin);
   ret |= GST_ELEMENT_REGISTER (posefilesink, plugin);
   ret |= GST_ELEMENT_REGISTER (gesture, plugin);
   ret |= GST_ELEMENT_REGISTER (poseoverlay, plugin);

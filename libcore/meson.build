@@ -24,6 +24,7 @@ subdir('synth')
 subdir('gesture')
 subdir('overlay')
 subdir('tree')
+subdir('filter')
 
 libcore = static_library('mocapcore', libcore_sources,
   include_directories : libcore_inc,

@@ -1,8 +1,10 @@
 #!/bin/sh
 # The main job on the bundled defaults: installs what is missing, builds, and runs the demo
-# pipeline (pipelines/foundation-demo.sh) on the bundled real video.
+# pipelines: the bundled real video through bgsubtract ! silpyramid (pipelines/foundation-demo.sh),
+# then the full demo, the five moves tracked, recognised and drawn (pipelines/demo.sh).
 set -eu
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 ./scripts/build.sh
-exec ./pipelines/foundation-demo.sh build/demo
+./pipelines/foundation-demo.sh build/demo
+exec ./pipelines/demo.sh build/demo

@@ -24,7 +24,16 @@ gst_tests = [
   ['poseoverlay', 'elements/poseoverlay.cpp', [gstapp_dep, opencv_dep]],
   ['mocapmeta', 'meta/mocapmeta.cpp', []],
   ['pipelines-foundation', 'pipelines/foundation.cpp', []],
+  ['treefilter', 'elements/treefilter.cpp', [gstapp_dep]],
 ]
+
+# A small tree for the tracking tests: 4,000 poses of 13_29 (a few seconds to build).
+test_tree = custom_target('test-tree',
+  output : 'test-13_29.mtree',
+  command : [mocap_tree_exe, 'build', '--motion', '13_29', '--poses', '4000', '--output', '@OUTPUT@'],
+  env : {'MOCAP_DATA_DIR' : meson.project_source_root() / 'models'},
+  build_by_default : false)
+test_env.set('MOCAP_TEST_TREE', test_tree.full_path())
 
 foreach t : gst_tests
   exe = executable('test-' + t[0], t[1],
@@ -33,7 +42,7 @@ foreach t : gst_tests
     install : false)
   env = test_env
   env.set('GST_REGISTRY', meson.current_build_dir() / 'registry-' + t[0] + '.bin')
-  test(t[0], exe, env : env, suite : 'gst', timeout : 600, depends : gstmocap)
+  test(t[0], exe, env : env, suite : 'gst', timeout : 600, depends : [gstmocap, test_tree])
 endforeach
 
 subdir('bench')

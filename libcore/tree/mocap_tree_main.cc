@@ -35,6 +35,7 @@ const char kUsage[] =
     "Usage:\n"
     "  mocap-tree build [--output FILE] [--body NAME] [--motion BVH]... [--poses N] [options]\n"
     "  mocap-tree info FILE [--body NAME]\n"
+    "  mocap-tree path [--body NAME]\n"
     "  mocap-tree --help\n"
     "\n"
     "build: makes the tree of a body model (DESIGN.md §1.3; docs/tree.md): a pose database from\n"
@@ -64,6 +65,8 @@ const char kUsage[] =
     "  --seed N               seed of the headings' phases (default 1; builds are deterministic)\n"
     "  --threads N            threads to use (default: one per processor)\n"
     "  --quiet                no progress, only errors\n"
+    "\n"
+    "path: prints where build writes a body's tree by default and treefilter looks for it\n"
     "\n"
     "info: prints a tree file's body, camera, levels (node counts, cluster distances, radii), file\n"
     "size, memory once loaded, the motions it was built from and the clips held out.\n"
@@ -386,11 +389,22 @@ int main(int argc, char** argv) {
   try {
     if (command == "build") return build(args);
     if (command == "info") return info(args);
+    if (command == "path") {
+      std::string body = kDefaultBodyName;
+      for (std::size_t i = 0; i < args.size(); ++i) {
+        if (args[i] == "--body" && i + 1 < args.size())
+          body = args[++i];
+        else
+          die("path: unknown option '" + args[i] + "' (see mocap-tree --help)");
+      }
+      std::printf("%s\n", defaultTreePath(body).c_str());
+      return 0;
+    }
     if (command == "help") {
       std::printf("%s", kUsage);
       return 0;
     }
-    die("unknown command '" + command + "' (build or info; see mocap-tree --help)");
+    die("unknown command '" + command + "' (build, info or path; see mocap-tree --help)");
   } catch (const std::exception& e) {
     die(e.what());
   }

@@ -4,3 +4,9 @@ bench_foundation = executable('bench-foundation', 'bench-foundation.cpp',
   dependencies : [gst_dep, gstapp_dep, opencv_dep],
   cpp_args : ['-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models')],
   install : false)
+
+bench_tracking = executable('bench-tracking', 'bench-tracking.cpp',
+  dependencies : [gst_dep, gstapp_dep],
+  cpp_args : ['-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models'),
+              '-DMOCAP_TREE_PROGRAM="@0@"'.format(mocap_tree_exe.full_path())],
+  install : false)

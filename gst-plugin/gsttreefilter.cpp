@@ -1,0 +1,587 @@
+/* gst-mocap — treefilter: tree-based Bayesian filtering of the body's pose.
+ *
+ * SPDX-License-Identifier: LGPL-2.1-or-later
+ */
+
+/**
+ * SECTION:element-treefilter
+ * @title: treefilter
+ *
+ * Estimates the 3D pose of the person in every frame from the silhouette pyramid silpyramid
+ * attached, and attaches it as a #GstMocapPoseMeta: the 27 joints' rotations, the root's
+ * position and the 3D joints (mm, camera frame), the 2D joints in the buffer's pixels, the body
+ * parts the pose hides, a confidence, the tracking state and the tree node it came from.
+ *
+ * It follows Okada & Stenger: the poses of a tree (built by `mocap-tree build` from motion
+ * capture and a body model, #GstTreeFilter:tree) are evaluated coarse to fine against the
+ * pyramid's weight maps (eq. 3: p(z|x) ∝ exp(−d²/2σ²), σ = #GstTreeFilter:likelihood-sigma);
+ * a node whose posterior is low has its subtree skipped, with thresholds from the clustering's
+ * distances; the posterior over the surviving leaves is carried to the next frame through a
+ * first-order dynamic model in joint-angle space with σ per body part learnt from motion data
+ * (eq. 8), and with #GstTreeFilter:dynamics `dm2` the σ of the parts the current estimate hides
+ * is multiplied by #GstTreeFilter:occlusion-factor (eq. 9). The body's image position and scale
+ * are tracked with it. With no prior — the first frame, or after the person was lost — the same
+ * evaluation over the whole tree is a detector: no manual initialisation.
+ *
+ * A frame with nobody in it gets state `lost` and no pose; so does one no pose of the tree fits.
+ *
+ * With #GstTreeFilter:post-messages, every frame's pose is also an element message named `pose`,
+ * for applications in any language:
+ *
+ * * `state` (string): `initialising`, `tracking` or `lost`
+ * * `confidence` (double), `node` (uint), `body` (string)
+ * * `root` (GstValueArray of 3 doubles): the root (Hips) in mm, camera frame (x right, y down,
+ *   z forward)
+ * * `joints-3d` (GstValueArray of 81 doubles): x, y, z of the 27 joints, mm, camera frame
+ * * `joints-2d` (GstValueArray of 54 doubles): x, y of the 27 joints, buffer pixels
+ * * `rotations` (GstValueArray of 108 doubles): x, y, z, w of each joint's local rotation
+ * * `occluded` (GstValueArray of strings): the hidden body parts
+ * * `timestamp`, `stream-time`, `running-time`, `duration` (guint64)
+ *
+ * The joints are in the order of #GstMocapJoint (gst_mocap_joint_get_name()). When lost, the
+ * arrays are empty.
+ *
+ * ## Example launch lines
+ * |[
+ * mocap-tree build --body A5
+ * gst-launch-1.0 -m v4l2src ! videoconvert ! bgsubtract ! silpyramid ! treefilter ! fakesink
+ * ]| Builds the default tree once, then prints every frame's pose.
+ * |[
+ * gst-launch-1.0 mocapsrc ! bgsubtract ! silpyramid ! treefilter ! poseeval ! fakesink
+ * ]| Tracks a synthetic clip and measures the error against its ground truth.
+ *
+ * Since: 0.1
+ */
+
+#include "gsttreefilter.h"
+
+#include <array>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "body/body_model.h"
+#include "filter/occlusion.h"
+#include "filter/tree_filter.h"
+#include "gst/mocap/mocapmeta.h"
+#include "mocapcommon.h"
+#include "tree/tree.h"
+
+GST_DEBUG_CATEGORY_STATIC (gst_tree_filter_debug);
+#define GST_CAT_DEFAULT gst_tree_filter_debug
+
+namespace {
+
+const mocap::FilterOptions kFilterDefaults;
+constexpr GstTreeFilterDynamics DEFAULT_DYNAMICS = GST_TREE_FILTER_DYNAMICS_DM2;
+constexpr gboolean DEFAULT_POST_MESSAGES = TRUE;
+
+enum {
+  PROP_0,
+  PROP_TREE,
+  PROP_BODY,
+  PROP_LIKELIHOOD_SIGMA,
+  PROP_DYNAMICS,
+  PROP_OCCLUSION_FACTOR,
+  PROP_POST_MESSAGES,
+};
+
+struct Settings {
+  std::string tree;             /* empty: defaultTreePath (body) */
+  std::string body = mocap::kDefaultBodyName;
+  double likelihood_sigma = kFilterDefaults.likelihood_sigma;
+  GstTreeFilterDynamics dynamics = DEFAULT_DYNAMICS;
+  double occlusion_factor = kFilterDefaults.occlusion_factor;
+  gboolean post_messages = DEFAULT_POST_MESSAGES;
+};
+
+struct State {
+  mocap::Tree tree;
+  std::unique_ptr<mocap::TreeFilter> filter;
+  std::unique_ptr<mocap::OcclusionTest> occlusion;
+  std::array<bool, mocap::kNumBodyParts> hidden {};     /* parts the last estimate hides */
+  bool warned_several = false;
+  bool checked_levels = false;
+};
+
+struct Inner {
+  std::mutex lock;
+  Settings settings;
+  std::unique_ptr<State> state;
+};
+
+const char *
+state_name (GstMocapTrackingState s)
+{
+  GEnumClass *klass = (GEnumClass *) g_type_class_peek (GST_TYPE_MOCAP_TRACKING_STATE);
+  GEnumValue *v = klass ? g_enum_get_value (klass, s) : NULL;
+  return v ? v->value_nick : "unknown";
+}
+
+GstMocapTrackingState
+to_meta (mocap::TrackState s)
+{
+  switch (s) {
+    case mocap::TrackState::kTracking:
+      return GST_MOCAP_TRACKING_TRACKING;
+    case mocap::TrackState::kLost:
+      return GST_MOCAP_TRACKING_LOST;
+    case mocap::TrackState::kInitialising:
+    default:
+      return GST_MOCAP_TRACKING_INITIALISING;
+  }
+}
+
+void
+append_doubles (GValue * array, const float *values, guint n)
+{
+  GValue v = G_VALUE_INIT;
+  for (guint i = 0; i < n; i++) {
+    g_value_init (&v, G_TYPE_DOUBLE);
+    g_value_set_double (&v, values[i]);
+    gst_value_array_append_and_take_value (array, &v);
+    v = G_VALUE_INIT;
+  }
+}
+
+}  // namespace
+
+struct _GstTreeFilter {
+  GstVideoFilter parent;
+  Inner *inner;
+};
+
+#define gst_tree_filter_parent_class parent_class
+G_DEFINE_TYPE (GstTreeFilter, gst_tree_filter, GST_TYPE_VIDEO_FILTER);
+GST_ELEMENT_REGISTER_DEFINE_WITH_CODE (treefilter, "treefilter", GST_RANK_NONE,
+    GST_TYPE_TREE_FILTER, GST_DEBUG_CATEGORY_INIT (gst_tree_filter_debug, "treefilter", 0,
+        "mocap tree-based filtering"));
+
+#define GST_TYPE_TREE_FILTER_DYNAMICS (gst_tree_filter_dynamics_get_type ())
+static GType
+gst_tree_filter_dynamics_get_type (void)
+{
+  static gsize type = 0;
+  static const GEnumValue values[] = {
+    {GST_TREE_FILTER_DYNAMICS_DM1, "First-order model in joint angles (eq. 8)", "dm1"},
+    {GST_TREE_FILTER_DYNAMICS_DM2,
+        "First-order model with the variance of hidden parts raised (eq. 8 and 9)", "dm2"},
+    {0, NULL, NULL},
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstTreeFilterDynamics", values));
+  return (GType) type;
+}
+
+static void
+gst_tree_filter_set_property (GObject * object, guint prop_id, const GValue * value,
+    GParamSpec * pspec)
+{
+  GstTreeFilter *self = GST_TREE_FILTER (object);
+  std::lock_guard<std::mutex> guard (self->inner->lock);
+  Settings & s = self->inner->settings;
+  switch (prop_id) {
+    case PROP_TREE:{
+      const gchar *v = g_value_get_string (value);
+      s.tree = v ? v : "";
+      break;
+    }
+    case PROP_BODY:{
+      const gchar *v = g_value_get_string (value);
+      s.body = v && *v ? v : mocap::kDefaultBodyName;
+      break;
+    }
+    case PROP_LIKELIHOOD_SIGMA:
+      s.likelihood_sigma = g_value_get_double (value);
+      break;
+    case PROP_DYNAMICS:
+      s.dynamics = (GstTreeFilterDynamics) g_value_get_enum (value);
+      break;
+    case PROP_OCCLUSION_FACTOR:
+      s.occlusion_factor = g_value_get_double (value);
+      break;
+    case PROP_POST_MESSAGES:
+      s.post_messages = g_value_get_boolean (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+}
+
+static void
+gst_tree_filter_get_property (GObject * object, guint prop_id, GValue * value,
+    GParamSpec * pspec)
+{
+  GstTreeFilter *self = GST_TREE_FILTER (object);
+  std::lock_guard<std::mutex> guard (self->inner->lock);
+  const Settings & s = self->inner->settings;
+  switch (prop_id) {
+    case PROP_TREE:
+      g_value_set_string (value, s.tree.empty () ? NULL : s.tree.c_str ());
+      break;
+    case PROP_BODY:
+      g_value_set_string (value, s.body.c_str ());
+      break;
+    case PROP_LIKELIHOOD_SIGMA:
+      g_value_set_double (value, s.likelihood_sigma);
+      break;
+    case PROP_DYNAMICS:
+      g_value_set_enum (value, s.dynamics);
+      break;
+    case PROP_OCCLUSION_FACTOR:
+      g_value_set_double (value, s.occlusion_factor);
+      break;
+    case PROP_POST_MESSAGES:
+      g_value_set_boolean (value, s.post_messages);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+}
+
+static mocap::FilterOptions
+filter_options (const Settings & s, const GstVideoInfo * info)
+{
+  mocap::FilterOptions o = kFilterDefaults;
+  o.likelihood_sigma = s.likelihood_sigma;
+  o.dynamics = s.dynamics == GST_TREE_FILTER_DYNAMICS_DM1 ? mocap::Dynamics::kDm1 :
+      mocap::Dynamics::kDm2;
+  o.occlusion_factor = s.occlusion_factor;
+  if (info && GST_VIDEO_INFO_FPS_N (info) > 0 && GST_VIDEO_INFO_FPS_D (info) > 0)
+    o.frame_rate = (double) GST_VIDEO_INFO_FPS_N (info) / GST_VIDEO_INFO_FPS_D (info);
+  return o;
+}
+
+/* The tree is loaded when the element goes to PAUSED, so that a missing or bad tree is an error
+ * before the first frame. */
+static gboolean
+gst_tree_filter_start (GstBaseTransform * trans)
+{
+  GstTreeFilter *self = GST_TREE_FILTER (trans);
+  Settings settings;
+  {
+    std::lock_guard<std::mutex> guard (self->inner->lock);
+    settings = self->inner->settings;
+  }
+  const std::string path = settings.tree.empty () ?
+      mocap::defaultTreePath (settings.body) : settings.tree;
+  auto state = std::make_unique<State> ();
+  try {
+    state->tree = mocap::Tree::load (path, settings.tree.empty () ? settings.body : "");
+  }
+  catch (const mocap::TreeError & e) {
+    const gboolean exists = g_file_test (path.c_str (), G_FILE_TEST_EXISTS);
+    if (!exists)
+      GST_ELEMENT_ERROR (self, RESOURCE, NOT_FOUND,
+          ("There is no tree for body %s at \"%s\".", settings.body.c_str (), path.c_str ()),
+          ("Build it with: mocap-tree build --body %s (the README's main command builds the "
+              "default body's), or point the tree property at a tree file. %s",
+              settings.body.c_str (), e.what ()));
+    else
+      GST_ELEMENT_ERROR (self, RESOURCE, READ, ("Cannot use the tree \"%s\".", path.c_str ()),
+          ("%s. Rebuild it with: mocap-tree build --body %s --output %s", e.what (),
+              settings.body.c_str (), path.c_str ()));
+    return FALSE;
+  }
+  if (!settings.tree.empty () && settings.body != mocap::kDefaultBodyName &&
+      state->tree.body () != settings.body) {
+    GST_ELEMENT_ERROR (self, RESOURCE, READ, ("The tree \"%s\" is for body %s, not %s.",
+            path.c_str (), state->tree.body ().c_str (), settings.body.c_str ()),
+        ("Unset body to use the tree's, or build a tree for %s.", settings.body.c_str ()));
+    return FALSE;
+  }
+  try {
+    mocap::BodyModel body = mocap::loadBodyModel (state->tree.body ());
+    state->filter = std::make_unique<mocap::TreeFilter> (state->tree, body.skeleton,
+        filter_options (settings, NULL));
+    state->occlusion = std::make_unique<mocap::OcclusionTest> (std::move (body),
+        state->tree.camera ());
+  }
+  catch (const std::exception & e) {
+    GST_ELEMENT_ERROR (self, LIBRARY, INIT, ("Cannot track with the tree \"%s\".",
+            path.c_str ()), ("%s", e.what ()));
+    return FALSE;
+  }
+  GST_INFO_OBJECT (self, "tree %s: body %s, %u nodes in %d levels", path.c_str (),
+      state->tree.body ().c_str (), state->tree.nodeCount (), state->tree.levelCount ());
+  std::lock_guard<std::mutex> guard (self->inner->lock);
+  self->inner->state = std::move (state);
+  return TRUE;
+}
+
+static gboolean
+gst_tree_filter_stop (GstBaseTransform * trans)
+{
+  GstTreeFilter *self = GST_TREE_FILTER (trans);
+  std::unique_ptr<State> state;
+  {
+    std::lock_guard<std::mutex> guard (self->inner->lock);
+    state = std::move (self->inner->state);
+  }
+  return TRUE;
+}
+
+/* The observation of a frame, from the metas (views of their planes: nothing is copied but the
+ * prefix sums the evaluation needs). */
+static mocap::Observation
+make_observation (const GstMocapPyramidMeta * pyramid, const GstMocapSilhouetteMeta * silhouette)
+{
+  mocap::Observation obs;
+  obs.window = cv::Rect2d (pyramid->window.x, pyramid->window.y, pyramid->window.width,
+      pyramid->window.height);
+  obs.working = cv::Size ((int) pyramid->working_width, (int) pyramid->working_height);
+  if (silhouette) {
+    obs.person = cv::Rect (silhouette->person.x, silhouette->person.y, silhouette->person.width,
+        silhouette->person.height);
+    obs.blobs = (int) silhouette->n_blobs;
+  }
+  for (guint l = 0; l < pyramid->n_levels; l++)
+    obs.levels.emplace_back (mocap::gst::planeMat (pyramid->levels[l].mask),
+        mocap::gst::planeMat (pyramid->levels[l].weight));
+  return obs;
+}
+
+static void
+attach_pose (GstTreeFilter * self, GstVideoFrame * frame, const State & state,
+    const mocap::Estimate & e, const mocap::Observation & obs)
+{
+  GstMocapPoseMeta *meta = gst_buffer_add_mocap_pose_meta (frame->buffer);
+  meta->state = to_meta (e.state);
+  meta->ground_truth = FALSE;
+  meta->frame_width = (guint) GST_VIDEO_FRAME_WIDTH (frame);
+  meta->frame_height = (guint) GST_VIDEO_FRAME_HEIGHT (frame);
+  g_strlcpy (meta->body, state.tree.body ().c_str (), sizeof (meta->body));
+  if (!e.has_pose)
+    return;
+  meta->confidence = (gfloat) e.confidence;
+  meta->node_id = e.node;
+  for (int c = 0; c < 3; c++)
+    meta->root_position[c] = e.root_camera[c];
+  /* working pixels -> this buffer's pixels (pixel centres) */
+  const double sx = (double) meta->frame_width / std::max (1, obs.working.width);
+  const double sy = (double) meta->frame_height / std::max (1, obs.working.height);
+  meta->joint_visible = 0;
+  meta->occluded_parts = 0;
+  for (int p = 0; p < GST_MOCAP_N_BODY_PARTS; p++)
+    if (state.hidden[p])
+      meta->occluded_parts |= 1u << p;
+  for (int j = 0; j < GST_MOCAP_N_JOINTS; j++) {
+    const glm::quat & q = e.rotations[j];
+    meta->joint_rotations[j][0] = q.x;
+    meta->joint_rotations[j][1] = q.y;
+    meta->joint_rotations[j][2] = q.z;
+    meta->joint_rotations[j][3] = q.w;
+    for (int c = 0; c < 3; c++)
+      meta->joints_3d[j][c] = e.joints_camera[j][c];
+    const double x = (e.joints_working[j].x + 0.5) * sx - 0.5;
+    const double y = (e.joints_working[j].y + 0.5) * sy - 0.5;
+    meta->joints_2d[j][0] = (gfloat) x;
+    meta->joints_2d[j][1] = (gfloat) y;
+    meta->joint_confidence[j] = (gfloat) e.confidence;
+    const bool inside = x >= -0.5 && y >= -0.5 && x < meta->frame_width - 0.5 &&
+        y < meta->frame_height - 0.5;
+    if (inside && !state.hidden[gst_mocap_joint_get_body_part ((guint) j)])
+      meta->joint_visible |= 1u << j;
+  }
+}
+
+static void
+post_pose (GstTreeFilter * self, GstBuffer * buffer, const GstMocapPoseMeta * meta)
+{
+  GValue root = G_VALUE_INIT, j3 = G_VALUE_INIT, j2 = G_VALUE_INIT, rot = G_VALUE_INIT,
+      occluded = G_VALUE_INIT;
+  gst_value_array_init (&root, 3);
+  gst_value_array_init (&j3, 81);
+  gst_value_array_init (&j2, 54);
+  gst_value_array_init (&rot, 108);
+  gst_value_array_init (&occluded, GST_MOCAP_N_BODY_PARTS);
+  if (meta->node_id != GST_MOCAP_NO_NODE) {
+    append_doubles (&root, meta->root_position, 3);
+    append_doubles (&j3, &meta->joints_3d[0][0], 81);
+    append_doubles (&j2, &meta->joints_2d[0][0], 54);
+    append_doubles (&rot, &meta->joint_rotations[0][0], 108);
+    for (guint p = 0; p < GST_MOCAP_N_BODY_PARTS; p++) {
+      if (!(meta->occluded_parts & (1u << p)))
+        continue;
+      GValue v = G_VALUE_INIT;
+      g_value_init (&v, G_TYPE_STRING);
+      g_value_set_string (&v, gst_mocap_body_part_get_name (p));
+      gst_value_array_append_and_take_value (&occluded, &v);
+    }
+  }
+  const GstSegment *segment = &GST_BASE_TRANSFORM (self)->segment;
+  const GstClockTime pts = GST_BUFFER_PTS (buffer);
+  GstStructure *s = gst_structure_new ("pose",
+      "state", G_TYPE_STRING, state_name (meta->state),
+      "confidence", G_TYPE_DOUBLE, (gdouble) meta->confidence,
+      "node", G_TYPE_UINT, meta->node_id,
+      "body", G_TYPE_STRING, meta->body,
+      "timestamp", G_TYPE_UINT64, pts,
+      "stream-time", G_TYPE_UINT64, gst_segment_to_stream_time (segment, GST_FORMAT_TIME, pts),
+      "running-time", G_TYPE_UINT64, gst_segment_to_running_time (segment, GST_FORMAT_TIME,
+          pts), "duration", G_TYPE_UINT64, GST_BUFFER_DURATION (buffer), NULL);
+  gst_structure_take_value (s, "root", &root);
+  gst_structure_take_value (s, "joints-3d", &j3);
+  gst_structure_take_value (s, "joints-2d", &j2);
+  gst_structure_take_value (s, "rotations", &rot);
+  gst_structure_take_value (s, "occluded", &occluded);
+  gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));
+}
+
+static GstFlowReturn
+gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * frame)
+{
+  GstTreeFilter *self = GST_TREE_FILTER (filter);
+  Settings settings;
+  {
+    std::lock_guard<std::mutex> guard (self->inner->lock);
+    settings = self->inner->settings;
+  }
+  State *state = self->inner->state.get ();
+  if (!state) {
+    GST_ELEMENT_ERROR (self, CORE, STATE_CHANGE, (NULL), ("a frame before the tree"));
+    return GST_FLOW_ERROR;
+  }
+  const GstMocapPyramidMeta *pyramid = gst_buffer_get_mocap_pyramid_meta (frame->buffer);
+  if (!pyramid) {
+    GST_ELEMENT_ERROR (self, STREAM, FAILED,
+        ("treefilter received a frame without a silhouette pyramid: put silpyramid before it."),
+        ("The frame carries no GstMocapPyramidMeta. A working chain is "
+            "'... ! videoconvert ! bgsubtract ! silpyramid ! treefilter ! ...'."));
+    return GST_FLOW_ERROR;
+  }
+  const GstMocapSilhouetteMeta *silhouette = gst_buffer_get_mocap_silhouette_meta (frame->buffer);
+  if (pyramid->n_levels > 0 && !state->checked_levels) {
+    if ((int) pyramid->n_levels != state->tree.levelCount ()) {
+      GST_ELEMENT_ERROR (self, STREAM, FORMAT,
+          ("silpyramid gives %u levels, but the tree has %d.", pyramid->n_levels,
+              state->tree.levelCount ()),
+          ("Set silpyramid's levels to as many as the tree's (mocap-tree info shows them)."));
+      return GST_FLOW_ERROR;
+    }
+    state->checked_levels = true;
+  }
+  if (silhouette && silhouette->n_blobs > 1 && !state->warned_several) {
+    GST_ELEMENT_WARNING (self, STREAM, FAILED,
+        ("Several people are in view (%u separate silhouettes): tracking the largest.",
+            silhouette->n_blobs), ("treefilter tracks one person."));
+    state->warned_several = true;
+  }
+
+  state->filter->setOptions (filter_options (settings, &filter->in_info));
+  mocap::Estimate estimate;
+  mocap::Observation observation;
+  if (pyramid->state == GST_MOCAP_SILHOUETTE_READY)
+    observation = make_observation (pyramid, silhouette);
+  try {
+    if (pyramid->state == GST_MOCAP_SILHOUETTE_READY)
+      estimate = state->filter->step (observation, &state->hidden);
+    if (estimate.has_pose && settings.dynamics == GST_TREE_FILTER_DYNAMICS_DM2)
+      state->hidden = state->occlusion->hiddenParts (estimate.pose);
+    else if (!estimate.has_pose)
+      state->hidden.fill (false);
+  }
+  catch (const std::exception & e) {
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Tracking failed."), ("%s", e.what ()));
+    return GST_FLOW_ERROR;
+  }
+  attach_pose (self, frame, *state, estimate, observation);
+  if (settings.post_messages)
+    post_pose (self, frame->buffer, gst_buffer_get_mocap_pose_meta (frame->buffer, FALSE));
+  return GST_FLOW_OK;
+}
+
+static GstFlowReturn
+gst_tree_filter_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
+{
+  if (!mocap::gst::checkFrame (GST_ELEMENT (trans), buffer, &GST_VIDEO_FILTER (trans)->in_info))
+    return GST_FLOW_ERROR;
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->transform_ip (trans, buffer);
+}
+
+static gboolean
+gst_tree_filter_sink_event (GstBaseTransform * trans, GstEvent * event)
+{
+  GstTreeFilter *self = GST_TREE_FILTER (trans);
+  /* after a seek the previous frame says nothing about the next: detect afresh */
+  if (GST_EVENT_TYPE (event) == GST_EVENT_FLUSH_STOP && self->inner->state)
+    self->inner->state->filter->reset ();
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
+}
+
+static void
+gst_tree_filter_finalize (GObject * object)
+{
+  delete GST_TREE_FILTER (object)->inner;
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+gst_tree_filter_init (GstTreeFilter * self)
+{
+  self->inner = new Inner ();
+}
+
+static void
+gst_tree_filter_class_init (GstTreeFilterClass * klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  GstVideoFilterClass *filter_class = GST_VIDEO_FILTER_CLASS (klass);
+  const GParamFlags flags = (GParamFlags) (G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS);
+  const GParamFlags playing = (GParamFlags) (flags | GST_PARAM_MUTABLE_PLAYING);
+  const GParamFlags ready = (GParamFlags) (flags | GST_PARAM_MUTABLE_READY);
+
+  gobject_class->set_property = gst_tree_filter_set_property;
+  gobject_class->get_property = gst_tree_filter_get_property;
+  gobject_class->finalize = gst_tree_filter_finalize;
+
+  g_object_class_install_property (gobject_class, PROP_TREE,
+      g_param_spec_string ("tree", "Tree",
+          "Tree file (mocap-tree build); unset: the body's tree in the default place "
+          "(where mocap-tree build writes it)", NULL, ready));
+  g_object_class_install_property (gobject_class, PROP_BODY,
+      g_param_spec_string ("body", "Body",
+          "Body size the tree is for (A5, 9AR, ... see models/body/sizes.tsv); with tree set, "
+          "the tree must be this body's", mocap::kDefaultBodyName, ready));
+  g_object_class_install_property (gobject_class, PROP_LIKELIHOOD_SIGMA,
+      g_param_spec_double ("likelihood-sigma", "Likelihood sigma",
+          "sigma of the likelihood, eq. 3, on the distance normalised to the coarsest level: "
+          "smaller trusts the silhouette more against the dynamics", 0.001, 100.0,
+          kFilterDefaults.likelihood_sigma, playing));
+  g_object_class_install_property (gobject_class, PROP_DYNAMICS,
+      g_param_spec_enum ("dynamics", "Dynamics",
+          "Dynamic model: dm1 (eq. 8) or dm2 (eq. 8 with hidden parts' variance raised, eq. 9)",
+          GST_TYPE_TREE_FILTER_DYNAMICS, DEFAULT_DYNAMICS, playing));
+  g_object_class_install_property (gobject_class, PROP_OCCLUSION_FACTOR,
+      g_param_spec_double ("occlusion-factor", "Occlusion factor",
+          "m of eq. 9: how much more a hidden part may move from frame to frame (dm2)", 1.0,
+          50.0, kFilterDefaults.occlusion_factor, playing));
+  g_object_class_install_property (gobject_class, PROP_POST_MESSAGES,
+      g_param_spec_boolean ("post-messages", "Post messages",
+          "Post every frame's pose as a \"pose\" element message", DEFAULT_POST_MESSAGES,
+          playing));
+
+  gst_element_class_set_static_metadata (element_class,
+      "Tree-based pose filter", "Filter/Analyzer/Video",
+      "Estimates the 3D pose of a body from its silhouette pyramid by tree-based Bayesian "
+      "filtering over a hierarchy of model silhouettes, and attaches it as metadata",
+      "gst-mocap developers");
+  GstCaps *caps = gst_caps_from_string ("video/x-raw");
+  gst_element_class_add_pad_template (element_class,
+      gst_pad_template_new ("sink", GST_PAD_SINK, GST_PAD_ALWAYS, caps));
+  gst_element_class_add_pad_template (element_class,
+      gst_pad_template_new ("src", GST_PAD_SRC, GST_PAD_ALWAYS, caps));
+  gst_caps_unref (caps);
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_tree_filter_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_tree_filter_stop);
+  trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_tree_filter_sink_event);
+  trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_tree_filter_transform_ip);
+  filter_class->transform_frame_ip = GST_DEBUG_FUNCPTR (gst_tree_filter_transform_frame_ip);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_TREE_FILTER_DYNAMICS, (GstPluginAPIFlags) 0);
+}

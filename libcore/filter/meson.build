@@ -1,0 +1,3 @@
+libcore_sources += files('dynamics.cc', 'evaluation.cc', 'observation.cc', 'occlusion.cc',
+  'tree_filter.cc')
+libcore_tests += ['filter/observation_test.cc', 'filter/dynamics_test.cc', 'filter/tree_filter_test.cc']

@@ -1,0 +1,129 @@
+// What the tracker sees in a frame: the silhouette pyramid's weight maps, prepared so that a
+// model silhouette stored as run-length spans is compared with them in O(spans) (DESIGN.md §1.4,
+// eq. 3-7).
+//
+// With V(k) = w(k) outside the observed silhouette S_i and −w(k) inside, the weighted XOR of a
+// model silhouette S_m is
+//     Σ_k w(k)·[S_i(k) ≠ S_m(k)] = Σ_{k∈S_i} w(k) + Σ_{k∈S_m} V(k),
+// a constant plus a sum over the model's pixels only; with row prefix sums of V each span of S_m
+// costs two lookups.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "silhouette/pyramid.h"
+
+namespace mocap {
+
+/// One pyramid level, ready for span sums.
+class ObservedLevel {
+ public:
+  ObservedLevel() = default;
+  /// @brief From a level's mask (CV_8U, 255 inside) and weight map (CV_32F), both of the level's
+  /// size. A model pixel beyond the level's edges costs the largest weight on the edge: it is
+  /// outside the observed silhouette, at least as far from it as the edge.
+  ObservedLevel(const cv::Mat& mask, const cv::Mat& weight);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  /// Σ w over the observed silhouette: the cost of a model that covers nothing.
+  double insideSum() const { return inside_sum_; }
+  /// What a model pixel beyond the level's edges costs.
+  float outsideWeight() const { return outside_weight_; }
+  /// Σ V(x) for x in [x0, x1) of `row` (0 ≤ x0 ≤ x1 ≤ width, 0 ≤ row < height).
+  double rowSum(int row, int x0, int x1) const {
+    const double* p = &prefix_[static_cast<size_t>(row) * (width_ + 1)];
+    return p[x1] - p[x0];
+  }
+  /// Foreground pixels of the observed silhouette.
+  int area() const { return area_; }
+  /// The observed silhouette's box in level pixels (empty when there is none).
+  cv::Rect box() const { return box_; }
+  /// The observed silhouette's centroid in level pixels.
+  cv::Point2d centroid() const { return centroid_; }
+
+ private:
+  int width_ = 0, height_ = 0;
+  std::vector<double> prefix_;  // (width + 1) per row: prefix_[x] = Σ_{x' < x} V(x')
+  cv::Point2d centroid_;
+  double inside_sum_ = 0.0;
+  float outside_weight_ = 0.0f;
+  int area_ = 0;
+  cv::Rect box_;
+};
+
+/// The observation of a frame: the levels, coarse to fine, and where their window lies.
+struct Observation {
+  std::vector<ObservedLevel> levels;
+  cv::Rect2d window;       ///< in working-resolution pixels
+  cv::Size working;        ///< the working resolution (the silhouette mask's size)
+  cv::Rect person;         ///< the person's box in working pixels
+  int blobs = 0;           ///< separate foreground blobs (several people when > 1)
+
+  bool empty() const { return levels.empty() || person.area() <= 0; }
+};
+
+/// @brief What silpyramid attaches, computed here from a working-resolution mask (CV_8U, 255 =
+/// person): the window around its box, each level's mask and weights. For tests and benchmarks
+/// that run without GStreamer.
+Observation observeMask(const cv::Mat& mask, const PyramidOptions& options = PyramidOptions());
+
+/// @brief Maps canonical working pixels (the tree's 320×240 frame) onto observed working pixels:
+/// p_obs = scale·p_can + offset (pixel centres).
+struct Placement {
+  double scale = 1.0;
+  double dx = 0.0, dy = 0.0;
+
+  cv::Point2d apply(const cv::Point2d& canonical) const {
+    return {scale * canonical.x + dx, scale * canonical.y + dy};
+  }
+};
+
+/// @brief The affine map from a tree level's pixels (a canonical frame of `tree_size`, e.g.
+/// 80×60 for the 320×240 canonical frame) to an observed level's pixels, for a placement:
+/// u_obs = ax·u_tree + bx, v_obs = ay·v_tree + by (pixel centres).
+struct LevelMap {
+  double ax = 1.0, ay = 1.0, bx = 0.0, by = 0.0;
+  static LevelMap make(const Placement& placement, cv::Size tree_size, cv::Size canonical,
+                       const Observation& observation, int level);
+};
+
+/// @brief Σ_k w(k)·[S_i(k) ≠ S_m(k)] / |W| for a model silhouette given as spans of rows at a
+/// tree level, mapped onto `level` by `map`: the normalised weighted XOR of eq. 4-7. `for_each`
+/// calls its argument with (row, x0, x1) for every run of the model silhouette.
+template <class ForEachSpan>
+double mappedDistance(const ObservedLevel& level, const LevelMap& map, ForEachSpan&& for_each) {
+  double sum = level.insideSum();
+  double outside_pixels = 0.0;
+  const int w = level.width(), h = level.height();
+  // Tree pixel u covers [u − ½, u + ½); an observed pixel belongs to the model when its centre
+  // falls inside: the observed pixels c with ax·(u − ½) + bx ≤ c < ax·(u + ½) + bx, i.e.
+  // c from ceil(ax·(u − ½) + bx).
+  const double row_origin = map.by - 0.5 * map.ay, col_origin = map.bx - 0.5 * map.ax;
+  for_each([&](int row, int x0, int x1) {
+    const int v0 = static_cast<int>(std::ceil(map.ay * row + row_origin));
+    const int v1 = static_cast<int>(std::ceil(map.ay * (row + 1) + row_origin));
+    const int u0 = static_cast<int>(std::ceil(map.ax * x0 + col_origin));
+    const int u1 = static_cast<int>(std::ceil(map.ax * x1 + col_origin));
+    if (v1 <= v0 || u1 <= u0) return;
+    const int cu0 = std::max(u0, 0), cu1 = std::min(u1, w);
+    const int width_in = std::max(0, cu1 - cu0);
+    for (int v = v0; v < v1; ++v) {
+      if (v < 0 || v >= h || width_in == 0) {
+        outside_pixels += u1 - u0;
+        continue;
+      }
+      sum += level.rowSum(v, cu0, cu1);
+      outside_pixels += (u1 - u0) - width_in;
+    }
+  });
+  sum += outside_pixels * level.outsideWeight();
+  return sum / (static_cast<double>(w) * h);
+}
+
+}  // namespace mocap

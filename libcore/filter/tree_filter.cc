@@ -1,0 +1,392 @@
+#include "tree_filter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "tree/pose_database.h"
+
+namespace mocap {
+
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+bool FilterOptions::Check() const {
+  return likelihood_sigma > 0.0 && pose_quantum >= 0.0 && heading_quantum >= 0.0 && prior_floor > 0.0 &&
+         prior_floor < 1.0 && part_floor > 0.0 && part_floor < 1.0 &&
+         occlusion_factor >= 1.0 && frame_rate > 0.0 &&
+         max_survivors >= 1 && max_particles >= 1 && max_particles <= 64 && max_prior_candidates >= 1 &&
+         lost_distance > 0.0 && lost_frames >= 1 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0;
+}
+
+TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
+    : tree_(tree), skeleton_(skeleton), options_(options), camera_(tree.camera()) {
+  if (!options_.Check()) throw std::invalid_argument("invalid filter options");
+  canonical_ = cv::Size(camera_.intrinsics.width, camera_.intrinsics.height);
+
+  // Each node's silhouette box and centroid at its level, for placing it over the observation.
+  boxes_.resize(tree_.nodeCount());
+  for (std::uint32_t n = 0; n < tree_.nodeCount(); ++n) {
+    float x0 = 1e9f, x1 = -1e9f;
+    double sx = 0, sy = 0, area = 0;
+    tree_.forEachSpan(n, [&](int row, int a, int b) {
+      x0 = std::min(x0, static_cast<float>(a));
+      x1 = std::max(x1, static_cast<float>(b));
+      const double len = b - a;
+      area += len;
+      sx += 0.5 * (a + b - 1) * len;
+      sy += row * len;
+    });
+    NodeBox& box = boxes_[n];
+    box.x0 = x0;
+    box.x1 = x1;
+    box.y0 = static_cast<float>(tree_.silhouetteTop(n));
+    box.y1 = static_cast<float>(tree_.silhouetteBottom(n));
+    box.area = static_cast<std::uint32_t>(area);
+    box.cx = area > 0 ? static_cast<float>(sx / area) : 0.0f;
+    box.cy = area > 0 ? static_cast<float>(sy / area) : 0.0f;
+  }
+  const TreeLevel& top = tree_.level(0);
+  top_poses_.reserve(top.node_count);
+  for (std::uint32_t i = 0; i < top.node_count; ++i) top_poses_.push_back(tree_.pose(top.first_node + i));
+}
+
+void TreeFilter::setOptions(const FilterOptions& options) {
+  if (!options.Check()) throw std::invalid_argument("invalid filter options");
+  options_ = options;
+}
+
+void TreeFilter::reset() {
+  particles_.clear();
+  scale_ = 0.0;
+  bad_frames_ = 0;
+  had_pose_ = false;
+  turn_ = 0.0;
+}
+
+Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int level) const {
+  // The node's box and centroid in canonical working pixels (edges at ±½ of pixel centres).
+  const TreeLevel& tl = tree_.level(level);
+  const double k = static_cast<double>(canonical_.width) / tl.width;
+  const NodeBox& b = boxes_[node];
+  const double node_height = k * (b.y1 - b.y0);
+  const double node_bottom = k * b.y1 - 0.5;
+  const double node_cx = k * (b.cx + 0.5) - 0.5;
+  // The observed person: its box in working pixels, its centroid from the level's mask.
+  const ObservedLevel& ol = obs.levels[level];
+  const double obs_height = obs.person.height;
+  const double obs_bottom = obs.person.y + obs.person.height - 0.5;
+  const double obs_cx = (ol.centroid().x + 0.5) * obs.window.width / ol.width() - 0.5 + obs.window.x;
+
+  Placement p;
+  double s = node_height > 0 ? obs_height / node_height : 1.0;
+  if (scale_ > 0.0) {
+    // tracking: the depth changes slowly, so the scale moves towards the box ratio, not to it
+    s = std::clamp(0.5 * scale_ + 0.5 * s, 0.85 * scale_, 1.15 * scale_);
+  }
+  p.scale = s;
+  p.dx = obs_cx - s * node_cx;
+  p.dy = obs_bottom - s * node_bottom;
+  return p;
+}
+
+double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
+                            int level) const {
+  const TreeLevel& tl = tree_.level(level);
+  const LevelMap map = LevelMap::make(placement, cv::Size(tl.width, tl.height), canonical_, obs, level);
+  const double d = mappedDistance(obs.levels[level], map, [&](auto&& emit) { tree_.forEachSpan(node, emit); });
+  // Distances grow with the level's resolution (D(S) is in level pixels); on the scale of the
+  // coarsest level one σ serves all levels.
+  return d * tree_.level(0).width / tl.width;
+}
+
+double TreeFilter::logPrior(const Pose& pose, std::uint32_t node,
+                            const std::array<bool, kNumBodyParts>& hidden) const {
+  if (particles_.empty()) return 0.0;
+  // eq. 2 with eq. 8 (and 9): Σ_k w_k N(x; x_k, Λ), Λ widened by the node's own spread of poses
+  // (a node stands for all its members) and by the tree's spacing of poses.
+  //
+  // Made robust for a tree of poses some 10° apart: in eq. 8 as it stands every pose but the
+  // particles' own is many σ away on some of its ~20 joints, and the prior is flat. So each body
+  // part's factor gets a floor (a part may jump to where the silhouette puts it), and so does
+  // the product of them (the whole body may), while the root's rotation — which way the person
+  // faces, the one thing a silhouette cannot tell from its mirror image — keeps its Gaussian:
+  // the prior is what keeps the track from flipping front to back. log((1 − f)·e^(−x) + f) is
+  // taken as max(log(1 − f) − x, log f), within log 2.
+  const double dt = 1.0 / options_.frame_rate;
+  const std::array<double, kNumBodyParts> sigma =
+      frameSigmas(options_.transition, dt, options_.dynamics, hidden, options_.occlusion_factor);
+  const double q2 = options_.pose_quantum * options_.pose_quantum;
+  std::array<float, kNumJoints> inv_sigma2;
+  for (int j = 1; j < kNumJoints; ++j) {
+    const int p = index(kJointParts[j]);
+    const double spread = node == kNoTreeNode ? 0.0 : tree_.poseSpread(node, static_cast<BodyPart>(p));
+    inv_sigma2[j] = static_cast<float>(1.0 / (sigma[p] * sigma[p] + spread * spread + q2));
+  }
+  const double root_sigma = sigma[index(kJointParts[0])];
+  const double root_spread = node == kNoTreeNode ? 0.0 : tree_.rootRotationSpread(node);
+  inv_sigma2[0] = static_cast<float>(1.0 / (root_sigma * root_sigma + root_spread * root_spread +
+                                            options_.heading_quantum * options_.heading_quantum));
+  const double keep = std::log1p(-options_.part_floor), floor = std::log(options_.part_floor);
+  const double body_floor = std::log(options_.prior_floor);
+  // Σ_k w_k·(...) as a log-sum-exp over the particles.
+  const std::size_t count = particles_.size();
+  std::array<double, 64> terms;
+  double top = kNegInf;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Particle& particle = particles_[k];
+    float root2 = 0.0f;
+    const std::array<float, kNumBodyParts> parts = partDistances2(pose, particle.pose, inv_sigma2, root2);
+    double body = 0.0;
+    for (const float d2 : parts) body += std::max(keep - 0.5 * d2, floor);
+    terms[k] = particle.log_weight - 0.5 * root2 + std::max(body, body_floor);
+    top = std::max(top, terms[k]);
+  }
+  double sum = 0.0;
+  for (std::size_t k = 0; k < count; ++k) sum += std::exp(terms[k] - top);
+  return top + std::log(sum);
+}
+
+double TreeFilter::detectionPrior(float heading) const {
+  if (options_.facing_sigma <= 0.0) return 0.0;
+  // the heading's distance from facing the camera (0), in (−π, π]
+  double h = std::fmod(heading, 2.0 * M_PI);
+  if (h > M_PI) h -= 2.0 * M_PI;
+  return -0.5 * h * h / (options_.facing_sigma * options_.facing_sigma);
+}
+
+void TreeFilter::prune(std::vector<Candidate>& candidates, const Observation& obs, int level) const {
+  if (candidates.empty()) return;
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.log_post > b.log_post; });
+  // The clustering bounds how much better a child can match than its parent (DESIGN.md §1.2):
+  // at most radius·(level pixels) pixels differ between them, each costing about the mean
+  // weight of a mismatch. Keep the nodes whose optimistic bound still reaches the best, up to
+  // max_survivors.
+  const double best = candidates.front().log_post;
+  const double sigma = options_.likelihood_sigma;
+  const TreeLevel& tl = tree_.level(level);
+  const ObservedLevel& ol = obs.levels[level];
+  const double mean_weight = ol.area() > 0 ? ol.insideSum() / ol.area() : 1.0;
+  const double level_factor = static_cast<double>(tree_.level(0).width) / tl.width;
+  std::vector<Candidate> kept;
+  for (const Candidate& c : candidates) {
+    if (static_cast<int>(kept.size()) >= options_.max_survivors) break;
+    const double area_factor = c.placement.scale * c.placement.scale * ol.width() * ol.height() /
+                               (obs.window.width * obs.window.height) *
+                               (static_cast<double>(canonical_.width) * canonical_.height) /
+                               (static_cast<double>(tl.width) * tl.height);
+    const double pixels = tree_.radius(c.node) * tl.width * tl.height * area_factor;
+    const double reach = pixels * mean_weight / (static_cast<double>(ol.width()) * ol.height()) * level_factor;
+    const double optimistic = std::max(0.0, c.distance - reach);
+    const double bound = c.log_prior - 0.5 * optimistic * optimistic / (sigma * sigma);
+    if (kept.empty() || bound >= best) kept.push_back(c);
+  }
+  candidates.swap(kept);
+}
+
+Placement TreeFilter::refine(std::uint32_t node, Placement placement, const Observation& obs,
+                             int level, double& distance) const {
+  // A small search over the placement: shifts of a working pixel and 2% of scale, then halved.
+  double step_xy = 1.0, step_s = 0.02;
+  distance = evaluate(node, placement, obs, level);
+  for (int round = 0; round < 3; ++round) {
+    bool improved = true;
+    while (improved) {
+      improved = false;
+      const Placement base = placement;
+      const Placement tries[] = {
+          {base.scale, base.dx + step_xy, base.dy}, {base.scale, base.dx - step_xy, base.dy},
+          {base.scale, base.dx, base.dy + step_xy}, {base.scale, base.dx, base.dy - step_xy},
+          {base.scale * (1 + step_s), base.dx, base.dy}, {base.scale * (1 - step_s), base.dx, base.dy},
+      };
+      for (const Placement& t : tries) {
+        const double d = evaluate(node, t, obs, level);
+        if (d < distance - 1e-9) {
+          distance = d;
+          placement = t;
+          improved = true;
+        }
+      }
+    }
+    step_xy *= 0.5;
+    step_s *= 0.5;
+  }
+  return placement;
+}
+
+Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
+  Estimate estimate;
+  const int levels = tree_.levelCount();
+  if (obs.empty()) {
+    // Nobody in view: no pose, whatever came before.
+    particles_.clear();
+    scale_ = 0.0;
+    estimate.state = had_pose_ ? TrackState::kLost : TrackState::kInitialising;
+    return estimate;
+  }
+  if (static_cast<int>(obs.levels.size()) != levels)
+    throw std::invalid_argument("the observation has " + std::to_string(obs.levels.size()) +
+                                " levels, the tree " + std::to_string(levels));
+  std::array<bool, kNumBodyParts> hidden{};
+  if (hidden_parts && options_.dynamics == Dynamics::kDm2) hidden = *hidden_parts;
+  const bool had_prior = !particles_.empty();
+  const double inv_2s2 = 0.5 / (options_.likelihood_sigma * options_.likelihood_sigma);
+
+  // Level 0: every node when there is no prior (detection), else the nodes the prior favours.
+  std::vector<Candidate> candidates;
+  const TreeLevel& top = tree_.level(0);
+  if (particles_.empty()) {
+    candidates.reserve(top.node_count);
+    for (std::uint32_t i = 0; i < top.node_count; ++i)
+      candidates.push_back({top.first_node + i, {}, 0.0, detectionPrior(tree_.heading(top.first_node + i)), 0.0});
+  } else {
+    std::vector<std::pair<double, std::uint32_t>> priors(top.node_count);
+    for (std::uint32_t i = 0; i < top.node_count; ++i)
+      priors[i] = {logPrior(top_poses_[i], top.first_node + i, hidden), top.first_node + i};
+    const size_t keep = std::min<size_t>(priors.size(), options_.max_prior_candidates);
+    std::nth_element(priors.begin(), priors.begin() + (keep - 1), priors.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (size_t i = 0; i < keep; ++i) candidates.push_back({priors[i].second, {}, 0.0, priors[i].first, 0.0});
+  }
+  int evaluated = 0;
+  for (int level = 0; level < levels; ++level) {
+    if (level > 0) {
+      std::vector<Candidate> children;
+      for (const Candidate& parent : candidates) {
+        const std::uint32_t first = tree_.firstChild(parent.node), count = tree_.childCount(parent.node);
+        for (std::uint32_t c = first; c < first + count; ++c) {
+          const double lp = particles_.empty() ? detectionPrior(tree_.heading(c)) : logPrior(tree_.pose(c), c, hidden);
+          children.push_back({c, {}, 0.0, lp, 0.0});
+        }
+      }
+      candidates.swap(children);
+    }
+    for (Candidate& c : candidates) {
+      c.placement = align(c.node, obs, level);
+      c.distance = evaluate(c.node, c.placement, obs, level);
+      c.log_post = c.log_prior - c.distance * c.distance * inv_2s2;  // eq. 1 with eq. 3
+      ++evaluated;
+    }
+    if (candidates.empty()) break;
+    if (level < levels - 1) prune(candidates, obs, level);
+  }
+
+  if (candidates.empty()) {
+    particles_.clear();
+    estimate.state = TrackState::kLost;
+    return estimate;
+  }
+  // The posterior over the poses of the surviving leaves (eq. 1, 2), carried to the next frame.
+  // A leaf's members share its silhouette (within its radius) and so its likelihood, but not
+  // their poses: the prior picks among them — a pose facing the camera and one facing away can
+  // share a leaf (docs/tree.md) — and each is a pose of the database, without the spread of a
+  // cluster.
+  const int finest = levels - 1;
+  std::vector<Member> members;
+  for (const Candidate& c : candidates) {
+    const double log_likelihood = c.log_post - c.log_prior;
+    const std::uint32_t count = tree_.memberCount(c.node);
+    for (std::uint32_t i = 0; i < count; ++i) {
+      Member m{c.node, i, tree_.memberPose(c.node, i), c.placement, c.distance, 0.0};
+      const double prior = had_prior ? logPrior(m.pose, kNoTreeNode, hidden) : detectionPrior(tree_.memberHeading(c.node, i));
+      m.log_post = prior + log_likelihood;
+      members.push_back(std::move(m));
+    }
+  }
+  std::sort(members.begin(), members.end(), [](const Member& a, const Member& b) { return a.log_post > b.log_post; });
+  Member& best = members.front();
+  best.placement = refine(best.node, best.placement, obs, finest, best.distance);
+  evaluated += 40;
+
+  const bool fits = best.distance <= options_.lost_distance;
+  bad_frames_ = fits ? 0 : bad_frames_ + 1;
+  if (bad_frames_ >= options_.lost_frames) {
+    // Nothing in the tree fits: report lost and detect afresh next frame.
+    particles_.clear();
+    scale_ = 0.0;
+    estimate.state = TrackState::kLost;
+    estimate.distance = best.distance;
+    estimate.evaluated = evaluated;
+    return estimate;
+  }
+
+  particles_.clear();
+  const double top_post = best.log_post;
+  double total = 0.0;
+  for (const Member& m : members) {
+    if (static_cast<int>(particles_.size()) >= options_.max_particles) break;
+    const double w = std::exp(m.log_post - top_post);
+    if (w < 1e-6) break;
+    particles_.push_back({m.node, m.pose, m.placement, w, 0.0});
+    total += w;
+  }
+  for (Particle& p : particles_) {
+    p.weight /= total;
+    p.log_weight = std::log(p.weight);
+  }
+  scale_ = best.placement.scale;
+  // The turn about the vertical continues (a constant rate, smoothed): the one part of the
+  // motion that the first-order model of eq. 8 is extended for, because a silhouette turning
+  // one way looks like one turning the other, and without it the track drifts back to facing
+  // the camera (docs/elements/treefilter.md).
+  const float heading = headingOf(best.pose.rotations[0]);
+  if (had_prior && options_.turn_smoothing > 0.0) {
+    const double change = std::remainder(static_cast<double>(heading) - last_heading_, 2.0 * M_PI);
+    turn_ = std::clamp((1.0 - options_.turn_smoothing) * turn_ + options_.turn_smoothing * change, -0.35, 0.35);
+  } else {
+    turn_ = 0.0;
+  }
+  last_heading_ = heading;
+  if (turn_ != 0.0) {
+    const glm::quat turn = glm::angleAxis(static_cast<float>(turn_), glm::vec3(0.0f, 1.0f, 0.0f));
+    for (Particle& p : particles_) p.pose.rotations[0] = glm::normalize(turn * p.pose.rotations[0]);
+  }
+
+  estimate.state = had_prior ? TrackState::kTracking : TrackState::kInitialising;
+  had_pose_ = true;
+  estimate.has_pose = true;
+  estimate.node = best.node;
+  estimate.member = best.member;
+  estimate.pose = best.pose;
+  estimate.placement = best.placement;
+  estimate.distance = best.distance;
+  estimate.confidence = std::clamp(1.0 - best.distance / options_.lost_distance, 0.0, 1.0) *
+                        particles_.front().weight;
+  estimate.evaluated = evaluated;
+  fillJoints(estimate, obs.working);
+  return estimate;
+}
+
+void TreeFilter::fillJoints(Estimate& e, cv::Size working) const {
+  // The pose in the tree's world, seen by the tree camera: where it is in the canonical image.
+  const JointTransforms world = forwardKinematics(skeleton_, e.pose);
+  const glm::vec3 root_canonical = camera_.toCamera(world.positions[0]);
+  const glm::vec2 root_pixel = camera_.projectCamera(root_canonical);
+  // The placement moves it in the image and scales it: a body s times larger is s times closer.
+  const cv::Point2d root_observed = e.placement.apply(cv::Point2d(root_pixel.x, root_pixel.y));
+  const double depth = root_canonical.z / e.placement.scale;
+  // The observing camera: the tree camera's focal length, centred on the working frame.
+  Camera observer = camera_;
+  observer.intrinsics.width = working.width;
+  observer.intrinsics.height = working.height;
+  observer.intrinsics.cx = (working.width - 1) * 0.5f;
+  observer.intrinsics.cy = (working.height - 1) * 0.5f;
+  const PinholeIntrinsics& k = observer.intrinsics;
+  e.root_camera = glm::vec3(static_cast<float>((root_observed.x - k.cx) * depth / k.fx),
+                            static_cast<float>((root_observed.y - k.cy) * depth / k.fy),
+                            static_cast<float>(depth));
+  for (int j = 0; j < kNumJoints; ++j) {
+    e.joints_camera[j] = e.root_camera + (camera_.toCamera(world.positions[j]) - root_canonical);
+    e.joints_working[j] = observer.projectCamera(e.joints_camera[j]);
+  }
+  const glm::quat cam_rotation = glm::quat_cast(glm::mat3(camera_.camFromWorld()));
+  e.rotations = e.pose.rotations;
+  e.rotations[0] = glm::normalize(cam_rotation * e.pose.rotations[0]);
+}
+
+}  // namespace mocap

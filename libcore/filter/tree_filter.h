@@ -1,0 +1,150 @@
+// Tree-based Bayesian filtering (DESIGN.md §1.2, the paper's eq. 1-3 and 8-9): each frame the
+// posterior over the tree's poses is updated coarse to fine, and the pose comes out.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include "body/pose.h"
+#include "filter/dynamics.h"
+#include "filter/observation.h"
+#include "render/camera.h"
+#include "tree/tree.h"
+
+namespace mocap {
+
+enum class TrackState { kInitialising, kTracking, kLost };
+
+struct FilterOptions {
+  /// σ of the likelihood, eq. 3, for the distance normalised by its level (see tree_filter.cc).
+  double likelihood_sigma = 0.005;
+  Dynamics dynamics = Dynamics::kDm2;
+  double occlusion_factor = 5.0;  ///< m of eq. 9
+  double frame_rate = 30.0;       ///< the stream's; scales σ_j of eq. 8 to one frame
+  TransitionModel transition = TransitionModel::defaults();
+  /// The tree holds poses some 10° apart (its duplicate rule): a σ floor (radians) on eq. 8, so
+  /// that the prior reaches the neighbouring poses of a sparse tree.
+  double pose_quantum = 0.15;
+  /// The same for the root's rotation: the default tree turns each configuration to headings
+  /// 40–45° apart, so about half of that.
+  double heading_quantum = 0.35;
+  /// Each body part's factor of the prior is floored at this (tree_filter.cc): a part may be
+  /// anywhere the silhouette puts it, at a price, while the root's rotation stays Gaussian.
+  double part_floor = 0.2;
+  /// The floor of the whole body's factor (all parts but the root's rotation), so that a body
+  /// the likelihood clearly prefers wins however far it is from the last (a robust prior).
+  double prior_floor = 0.001;
+  /// Weight of the newest frame in the smoothed rate of turning about the vertical, which the
+  /// prior carries forward (tree_filter.cc); 0 disables it (eq. 8 alone).
+  double turn_smoothing = 0.5;
+  int max_survivors = 48;          ///< nodes kept per level
+  int max_particles = 16;          ///< poses carried to the next frame (at most 64)
+  int max_prior_candidates = 480;  ///< top-level nodes evaluated when tracking, by prior
+  /// Normalised finest-level distance above which the person is not where any pose of the tree
+  /// fits: after `lost_frames` such frames the state is lost.
+  double lost_distance = 0.08;
+  int lost_frames = 3;
+  /// Detection (no prior): how far (radians, a Gaussian's σ) the person's heading is expected
+  /// to be from facing the camera. A silhouette cannot tell front from back — a body seen from
+  /// behind looks like its mirror image from the front — and someone who steps in front of a
+  /// camera faces it; once tracked, the dynamics carry any turn (DESIGN.md §1.8, Figure 5a).
+  /// 0 disables it.
+  double facing_sigma = 1.2;
+
+  bool Check() const;
+};
+
+/// The tracker's answer for one frame.
+struct Estimate {
+  TrackState state = TrackState::kInitialising;
+  bool has_pose = false;
+  std::uint32_t node = kNoTreeNode;  ///< the leaf the pose is taken from
+  std::uint32_t member = 0;           ///< which of its members (Tree::memberPose)
+  Pose pose;                          ///< canonical: root at x = z = 0 of the tree's world
+  Placement placement;                ///< canonical → observed working pixels
+  double distance = 0.0;              ///< normalised finest-level distance of that leaf
+  double confidence = 0.0;            ///< 0..1
+  // In the observed camera: the tree camera's focal length, centred on the working frame:
+  glm::vec3 root_camera{0.0f};                        ///< mm
+  std::array<glm::vec3, kNumJoints> joints_camera{};  ///< mm
+  std::array<glm::vec2, kNumJoints> joints_working{}; ///< working-resolution pixels
+  std::array<glm::quat, kNumJoints> rotations;        ///< local; the root's in the camera frame
+  int evaluated = 0;                                  ///< likelihood evaluations this frame
+};
+
+/// @brief The tracker over one tree. Not thread-safe; one per stream.
+class TreeFilter {
+ public:
+  /// @brief `tree` must outlive the filter; `skeleton` is the tree body's rest skeleton (for the
+  /// joints of the estimate). Throws std::invalid_argument on bad options.
+  TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options);
+
+  const FilterOptions& options() const { return options_; }
+  void setOptions(const FilterOptions& options);
+  /// @brief Forget the posterior: the next frame is a detection over the whole tree.
+  void reset();
+
+  /// @brief One frame. `hidden_parts` (DM2) are the parts the previous estimate hides — the
+  /// caller renders its part-ID image — or null.
+  Estimate step(const Observation& observation,
+                const std::array<bool, kNumBodyParts>* hidden_parts = nullptr);
+
+ private:
+  struct NodeBox {  // a node's silhouette box and centroid at its level, from its spans
+    float x0, y0, x1, y1, cx, cy;
+    std::uint32_t area;
+  };
+  struct Candidate {
+    std::uint32_t node;
+    Placement placement;
+    double distance;   // normalised
+    double log_prior;
+    double log_post;
+  };
+  struct Member {  // a pose of a leaf at the finest level
+    std::uint32_t node, member;
+    Pose pose;
+    Placement placement;
+    double distance;
+    double log_post;
+  };
+  struct Particle {
+    std::uint32_t node;
+    Pose pose;
+    Placement placement;
+    double weight;
+    double log_weight;
+  };
+
+  Placement align(std::uint32_t node, const Observation& obs, int level) const;
+  double evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
+                  int level) const;
+  // The prior of a node standing for its members' poses, or (node kNoTreeNode) of one pose.
+  double logPrior(const Pose& pose, std::uint32_t node,
+                  const std::array<bool, kNumBodyParts>& hidden) const;
+  double detectionPrior(float heading) const;
+  void prune(std::vector<Candidate>& candidates, const Observation& obs, int level) const;
+  Placement refine(std::uint32_t node, Placement placement, const Observation& obs, int level,
+                   double& distance) const;
+  void fillJoints(Estimate& estimate, cv::Size working) const;
+
+  const Tree& tree_;
+  RestSkeleton skeleton_;
+  FilterOptions options_;
+  Camera camera_;                  // the tree camera at the canonical 320×240
+  cv::Size canonical_;
+  std::vector<NodeBox> boxes_;     // per node
+  std::vector<Pose> top_poses_;    // decoded poses of the top level, for the prior
+  std::vector<Particle> particles_;
+  double scale_ = 0.0;             // tracked placement scale (0: none yet)
+  double turn_ = 0.0;              // rad/frame about the vertical, smoothed
+  double last_heading_ = 0.0;
+  int bad_frames_ = 0;
+  bool had_pose_ = false;
+};
+
+}  // namespace mocap

@@ -1,0 +1,224 @@
+#include "filter/tree_filter.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <unistd.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "body/body_model.h"
+#include "check_main.h"
+#include "filter/occlusion.h"
+#include "mocap/retarget.h"
+#include "render/renderer.h"
+#include "tree/pose_database.h"
+#include "tree/tree_builder.h"
+#include "util/data_path.h"
+
+using namespace mocap;
+
+namespace {
+
+// A small tree (a few thousand poses of two clips) for the whole suite, and the body it is of.
+struct Fixture {
+  BodyModel body;
+  Tree tree;
+  std::string path;
+  Fixture() : body(loadBodyModel()) {
+    TreeBuildOptions options;
+    options.database.motions = {bundledMotionPath("13_29"), bundledMotionPath("131_01")};
+    options.database.poses = 8000;
+    path = (std::filesystem::temp_directory_path() / ("tree_filter_test_" + std::to_string(getpid()) + ".mtree")).string();
+    BuiltTree built = buildTree(options);
+    writeTree(built, path);
+    tree = Tree::load(path);
+  }
+  ~Fixture() { std::remove(path.c_str()); }
+};
+
+// Built once in the parent process (an unchecked fixture), before Check forks for each test.
+Fixture* g_fixture = nullptr;
+Fixture& fixture() { return *g_fixture; }
+void setUp() {
+  if (!g_fixture) g_fixture = new Fixture();
+}
+void tearDown() {
+  delete g_fixture;
+  g_fixture = nullptr;
+}
+
+// The working-resolution silhouette of `pose` seen by the tree camera moved by `shift` (mm, the
+// person's x) and `closer` (mm towards the camera).
+cv::Mat render(const Pose& pose, Renderer& renderer, float shift = 0.0f, float closer = 0.0f) {
+  Camera camera = fixture().tree.camera();
+  camera.placement.lateral = -shift;
+  camera.placement.distance -= closer;
+  PosedBody posed;
+  poseBody(fixture().body, pose, posed);
+  RenderMesh mesh;
+  mesh.vertices = posed.vertices;
+  mesh.triangles = fixture().body.triangles;
+  mesh.triangle_parts = fixture().body.triangle_parts;
+  return renderer.renderSilhouette(mesh, camera);
+}
+
+// Where `pose`'s joints are in the image of the same moved camera.
+std::array<glm::vec2, kNumJoints> project(const Pose& pose, float shift = 0.0f, float closer = 0.0f) {
+  Camera camera = fixture().tree.camera();
+  camera.placement.lateral = -shift;
+  camera.placement.distance -= closer;
+  const JointTransforms t = forwardKinematics(fixture().body.skeleton, pose);
+  std::array<glm::vec2, kNumJoints> out;
+  for (int j = 0; j < kNumJoints; ++j) out[j] = camera.project(t.positions[j]);
+  return out;
+}
+
+double meanError(const std::array<glm::vec2, kNumJoints>& a, const std::array<glm::vec2, kNumJoints>& b) {
+  double sum = 0;
+  int n = 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Joint joint = static_cast<Joint>(j);
+    if (joint == Joint::LEFT_HAND_FINGER1 || joint == Joint::RIGHT_HAND_FINGER1 || joint == Joint::LEFT_TOE_BASE ||
+        joint == Joint::RIGHT_TOE_BASE)
+      continue;
+    sum += glm::length(a[j] - b[j]);
+    ++n;
+  }
+  return sum / n;
+}
+
+}  // namespace
+
+// From scratch (no prior), the filter finds the poses the tree holds, wherever the person
+// stands and however far.
+START_TEST(test_detection_finds_the_trees_own_poses) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  const TreeLevel& leaves = f.tree.level(f.tree.levelCount() - 1);
+  int found = 0, tried = 0;
+  for (std::uint32_t i = 0; i < leaves.node_count; i += leaves.node_count / 40) {
+    const std::uint32_t node = leaves.first_node + i;
+    const Pose pose = f.tree.pose(node);
+    // facing the camera roughly: front and back are the same silhouette
+    double h = f.tree.heading(node);
+    if (h > M_PI) h -= 2 * M_PI;
+    if (std::fabs(h) > 1.0) continue;
+    for (const auto& [shift, closer] : {std::pair<float, float>{0, 0}, {400, 300}, {-500, -500}}) {
+      TreeFilter filter(f.tree, f.body.skeleton, FilterOptions{});
+      const Observation obs = observeMask(render(pose, renderer, shift, closer));
+      const Estimate e = filter.step(obs);
+      ck_assert(e.has_pose);
+      const double err = meanError(e.joints_working, project(pose, shift, closer));
+      ++tried;
+      // its joints, or its leaf: another member of the leaf has the same silhouette
+      const bool ok = err < 4.0 || e.node == node;
+      found += ok;
+      if (!ok)
+        std::printf("node %u shift %.0f closer %.0f: error %.1f px (found node %u, distance %.3f)\n", node,
+                    shift, closer, err, e.node, e.distance);
+    }
+  }
+  ck_assert_int_gt(tried, 10);
+  ck_assert_msg(found >= tried * 0.8, "found %d of %d", found, tried);
+}
+END_TEST
+
+// A clip of the tree's own motion, rendered frame by frame, is tracked closely.
+START_TEST(test_tracks_a_rendered_clip) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  const Motion clip = loadMotion(bundledMotionPath("13_29"), f.body.skeleton);
+  TreeFilter filter(f.tree, f.body.skeleton, FilterOptions{});
+  OcclusionTest occlusion(f.body, f.tree.camera());
+  std::array<bool, kNumBodyParts> hidden{};
+  double sum = 0;
+  int frames = 0, tracking = 0, flipped = 0;
+  for (double t = 1.0; t < 4.0; t += 1.0 / 30) {
+    Pose pose = samplePose(clip, t);
+    pose.root.x = pose.root.z = 0;  // the tree's canonical placement; the filter tracks any other
+    const Estimate e = filter.step(observeMask(render(pose, renderer)), &hidden);
+    ck_assert(e.has_pose);
+    hidden = occlusion.hiddenParts(e.pose);
+    sum += meanError(e.joints_working, project(pose));
+    ++frames;
+    tracking += e.state == TrackState::kTracking;
+    // Never flipped front to back: this clip faces the camera throughout, and a leaf can hold
+    // a pose facing away with the same silhouette (the prior must choose the member that faces
+    // the camera).
+    const double turned = std::remainder(headingOf(e.pose.rotations[0]) - headingOf(pose.rotations[0]), 2 * M_PI);
+    flipped += std::fabs(turned) > M_PI / 2;
+  }
+  const double mean = sum / frames;
+  ck_assert_msg(mean < 5.0, "mean 2D error %.2f px over %d frames", mean, frames);
+  ck_assert_int_eq(tracking, frames - 1);
+  ck_assert_msg(flipped == 0, "%d of %d frames face the wrong way", flipped, frames);
+}
+END_TEST
+
+// Nobody in view: lost, no pose; the person back: found again.
+START_TEST(test_lost_and_recovered) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  TreeFilter filter(f.tree, f.body.skeleton, FilterOptions{});
+  const Pose pose = f.tree.pose(f.tree.level(2).first_node);
+  Estimate e = filter.step(observeMask(render(pose, renderer)));
+  ck_assert(e.has_pose);
+  const cv::Mat empty(240, 320, CV_8U, cv::Scalar(0));
+  for (int i = 0; i < 5; ++i) {
+    e = filter.step(observeMask(empty));
+    ck_assert(!e.has_pose);
+    ck_assert(e.state == TrackState::kLost);
+  }
+  e = filter.step(observeMask(render(pose, renderer)));
+  ck_assert(e.has_pose);
+  ck_assert(e.state == TrackState::kInitialising);
+  e = filter.step(observeMask(render(pose, renderer)));
+  ck_assert(e.state == TrackState::kTracking);
+}
+END_TEST
+
+// A blob that looks like no body at all is not given a confident pose.
+START_TEST(test_no_confident_pose_for_a_non_person) {
+  Fixture& f = fixture();
+  TreeFilter filter(f.tree, f.body.skeleton, FilterOptions{});
+  cv::Mat blob(240, 320, CV_8U, cv::Scalar(0));
+  cv::rectangle(blob, cv::Rect(40, 100, 240, 60), 255, cv::FILLED);  // a car, say
+  Estimate e;
+  for (int i = 0; i < 5; ++i) e = filter.step(observeMask(blob));
+  ck_assert_msg(!e.has_pose || e.confidence < 0.2, "confidence %.2f, distance %.2f", e.confidence,
+                e.distance);
+}
+END_TEST
+
+// DM2's occlusion test: an arm behind the back is hidden, nothing else.
+START_TEST(test_occlusion_hides_the_arm_behind_the_torso) {
+  Fixture& f = fixture();
+  OcclusionTest occlusion(f.body, f.tree.camera());
+  Pose pose = Pose::rest(f.body.skeleton);
+  ck_assert(!occlusion.hiddenParts(pose)[index(BodyPart::RIGHT_LOWER_ARM)]);
+  // turned sideways: the far arm is behind the body
+  pose.rotations[0] = glm::angleAxis(glm::radians(90.0f), glm::vec3(0, 1, 0));
+  const auto hidden = occlusion.hiddenParts(pose, 20);
+  int hidden_count = 0;
+  for (bool h : hidden) hidden_count += h;
+  ck_assert(hidden_count >= 1);
+  ck_assert(!hidden[index(BodyPart::HEAD)] && !hidden[index(BodyPart::TORSO)]);
+}
+END_TEST
+
+static Suite* tree_filter_suite(void) {
+  Suite* s = suite_create("tree_filter");
+  TCase* tc = tcase_create("filter");
+  tcase_set_timeout(tc, 300);
+  tcase_add_unchecked_fixture(tc, setUp, tearDown);
+  tcase_add_test(tc, test_detection_finds_the_trees_own_poses);
+  tcase_add_test(tc, test_tracks_a_rendered_clip);
+  tcase_add_test(tc, test_lost_and_recovered);
+  tcase_add_test(tc, test_no_confident_pose_for_a_non_person);
+  tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
+  suite_add_tcase(s, tc);
+  return s;
+}
+
+MOCAP_CHECK_MAIN(tree_filter_suite)

@@ -1,0 +1,439 @@
+/* Benchmarks of the tracker (issue: treefilter): programs that print tables.
+ *
+ *   bench-tracking figure4 [--clip BVH] [--tree FILE] [--verbose] [--only nwxor+dm2]
+ *       The paper's Figure 4: a tracked arm swing, 24 runs (speeds, noise, clothing jitter,
+ *       seeds, camera offsets), for wXOR and nwXOR x DM1 and DM2: fail / error / success.
+ *   bench-tracking accuracy [--tree FILE] [CLIP...]
+ *       Clips the default tree has not seen, over the bundled street with sensor noise:
+ *       err2d-px, mpjpe-mm, pck per clip.
+ *   bench-tracking speed [--tree FILE] [--sizes 5000,20000] [--frames N]
+ *       treefilter ms/frame (median, p95) with trees of several sizes, pinned to one core;
+ *       and the whole chain bgsubtract ! silpyramid ! treefilter at 640x480.
+ *
+ * Every run is a real pipeline: mocapsrc (ground truth) ! bgsubtract ! silpyramid ! treefilter
+ * ! poseeval; the verdict thresholds are poseeval's (docs/elements/poseeval.md).
+ *
+ * SPDX-License-Identifier: LGPL-2.1-or-later
+ */
+#include <gst/app/gstappsink.h>
+#include <gst/app/gstappsrc.h>
+#include <gst/gst.h>
+
+#include <sched.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::string data_dir;
+
+std::string
+data (const std::string & relative)
+{
+  return data_dir + "/" + relative;
+}
+
+struct Eval {
+  bool ok = false;
+  std::string error;
+  guint frames = 0, estimated = 0, lost = 0;
+  double err2d = 0, mpjpe = 0, pck = 0;
+  std::string verdict;
+};
+
+/* Runs a pipeline ending in poseeval ! fakesink to EOS and reads poseeval's message. */
+Eval
+run_eval (const std::string & description)
+{
+  Eval e;
+  GError *error = NULL;
+  GstElement *pipeline = gst_parse_launch (description.c_str (), &error);
+  if (!pipeline) {
+    e.error = error ? error->message : "cannot build the pipeline";
+    g_clear_error (&error);
+    return e;
+  }
+  gst_element_set_state (pipeline, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus (pipeline);
+  for (;;) {
+    GstMessage *msg = gst_bus_timed_pop_filtered (bus, GST_CLOCK_TIME_NONE,
+        (GstMessageType) (GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+    if (GST_MESSAGE_TYPE (msg) == GST_MESSAGE_ELEMENT) {
+      const GstStructure *s = gst_message_get_structure (msg);
+      if (gst_structure_has_name (s, "poseeval")) {
+        gst_structure_get_uint (s, "frames", &e.frames);
+        gst_structure_get_uint (s, "estimated", &e.estimated);
+        gst_structure_get_uint (s, "lost", &e.lost);
+        gst_structure_get_double (s, "err2d-px", &e.err2d);
+        gst_structure_get_double (s, "mpjpe-mm", &e.mpjpe);
+        gst_structure_get_double (s, "pck", &e.pck);
+        e.verdict = gst_structure_get_string (s, "verdict");
+        e.ok = true;
+      }
+      gst_message_unref (msg);
+      continue;
+    }
+    if (GST_MESSAGE_TYPE (msg) == GST_MESSAGE_ERROR) {
+      GError *err = NULL;
+      gst_message_parse_error (msg, &err, NULL);
+      e.ok = false;
+      e.error = err->message;
+      g_error_free (err);
+    }
+    gst_message_unref (msg);
+    break;
+  }
+  gst_object_unref (bus);
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  gst_object_unref (pipeline);
+  return e;
+}
+
+std::string
+tree_property (const std::string & tree)
+{
+  return tree.empty () ? "" : " tree=\"" + tree + "\"";
+}
+
+/* The chain from a mocapsrc description to poseeval. */
+std::string
+tracking_pipeline (const std::string & source, const std::string & distance,
+    const std::string & dynamics, const std::string & tree)
+{
+  return source + " ! video/x-raw,width=320,height=240,framerate=30/1 ! "
+      "bgsubtract learn-frames=30 ! silpyramid distance=" + distance +
+      " ! treefilter post-messages=false dynamics=" + dynamics + tree_property (tree) +
+      " ! poseeval ! fakesink sync=false";
+}
+
+int
+figure4 (const std::string & clip, const std::string & tree, bool verbose,
+    const std::string & only)
+{
+  /* 24 runs: 3 speeds x 2 noise levels x 2 clothing jitters x 2 seeds, the camera a little off
+   * centre every other seed */
+  struct Run {
+    double speed, noise, jitter;
+    int seed;
+    double lateral;
+  };
+  std::vector<Run> runs;
+  for (double speed : {0.75, 1.0, 1.5})
+    for (double noise : {0.0, 5.0})
+      for (double jitter : {0.0, 15.0})
+        for (int seed : {1, 2})
+          runs.push_back ({speed, noise, jitter, seed, seed == 2 ? 250.0 : 0.0});
+  const std::vector<std::pair<std::string, std::string>> configs = {
+    {"wxor", "dm1"}, {"wxor", "dm2"}, {"nwxor", "dm1"}, {"nwxor", "dm2"},
+  };
+  std::printf ("Figure 4: %s, %zu runs each (speed x noise x jitter x seed)\n", clip.c_str (),
+      runs.size ());
+  std::printf ("%-14s %6s %6s %8s %10s %10s\n", "distance+dyn", "fail", "error", "success",
+      "err2d px", "mpjpe mm");
+  for (const auto & [distance, dynamics] : configs) {
+    if (!only.empty () && only != distance + "+" + dynamics)
+      continue;
+    int fail = 0, error = 0, success = 0;
+    double sum2d = 0, sum3d = 0;
+    int measured = 0;
+    for (const Run & r : runs) {
+      char source[512];
+      std::snprintf (source, sizeof source, "mocapsrc motion=\"%s\" lead-in=1.5 speed=%.2f "
+          "noise=%.1f jitter=%.1f seed=%d camera-lateral=%.0f background=scene",
+          clip.c_str (), r.speed, r.noise, r.jitter, r.seed, r.lateral);
+      const Eval e = run_eval (tracking_pipeline (source, distance, dynamics, tree));
+      if (!e.ok) {
+        std::fprintf (stderr, "run failed: %s\n", e.error.c_str ());
+        return 1;
+      }
+      fail += e.verdict == "fail";
+      error += e.verdict == "error";
+      success += e.verdict == "success";
+      sum2d += e.err2d;
+      sum3d += e.mpjpe;
+      ++measured;
+      if (verbose)
+        std::printf ("  %s+%s speed %.2f noise %.0f jitter %.0f seed %d: %s (%.2f px, %.0f mm, "
+            "%u lost)\n", distance.c_str (), dynamics.c_str (), r.speed, r.noise, r.jitter,
+            r.seed, e.verdict.c_str (), e.err2d, e.mpjpe, e.lost);
+    }
+    std::printf ("%-14s %6d %6d %8d %10.2f %10.1f\n", (distance + "+" + dynamics).c_str (), fail,
+        error, success, sum2d / measured, sum3d / measured);
+    std::fflush (stdout);
+  }
+  return 0;
+}
+
+int
+accuracy (const std::vector<std::string> &clips, const std::string & tree)
+{
+  std::printf ("Held-out clips over the bundled street, sensor noise 3, clothing jitter 10 mm\n");
+  std::printf ("%-12s %7s %7s %6s %10s %10s %7s %9s\n", "clip", "frames", "tracked", "lost",
+      "err2d px", "mpjpe mm", "pck", "verdict");
+  double s2 = 0, s3 = 0, sp = 0;
+  int n = 0;
+  for (const std::string & clip : clips) {
+    const std::string path = data ("motions/cmu/" + clip + ".bvh");
+    /* 01_01 (hops) and 12_03 (a walk) travel 3.5 m towards the camera: started 6 m away,
+     * the person stays whole in view (from the default 4 m they walk out of the picture) */
+    const bool travels = clip == "01_01" || clip == "12_03";
+    const std::string source = "mocapsrc motion=\"" + path + "\" lead-in=1.5 noise=3 jitter=10 "
+        "seed=7 background=scene" + std::string (travels ? " camera-distance=6000" : "");
+    const Eval e = run_eval (tracking_pipeline (source, "nwxor", "dm2", tree));
+    if (!e.ok) {
+      std::fprintf (stderr, "%s: %s\n", clip.c_str (), e.error.c_str ());
+      return 1;
+    }
+    std::printf ("%-12s %7u %7u %6u %10.2f %10.1f %7.3f %9s\n", clip.c_str (), e.frames,
+        e.estimated, e.lost, e.err2d, e.mpjpe, e.pck, e.verdict.c_str ());
+    std::fflush (stdout);
+    s2 += e.err2d, s3 += e.mpjpe, sp += e.pck, ++n;
+  }
+  if (n)
+    std::printf ("%-12s %7s %7s %6s %10.2f %10.1f %7.3f\n", "mean", "", "", "", s2 / n, s3 / n,
+        sp / n);
+  return 0;
+}
+
+struct Timing {
+  std::vector<double> ms;
+  std::chrono::steady_clock::time_point start;
+};
+
+GstPadProbeReturn
+on_enter (GstPad *, GstPadProbeInfo *, gpointer data)
+{
+  ((Timing *) data)->start = std::chrono::steady_clock::now ();
+  return GST_PAD_PROBE_OK;
+}
+
+GstPadProbeReturn
+on_leave (GstPad *, GstPadProbeInfo *, gpointer data)
+{
+  Timing *t = (Timing *) data;
+  t->ms.push_back (std::chrono::duration<double, std::milli> (std::chrono::steady_clock::now () -
+          t->start).count ());
+  return GST_PAD_PROBE_OK;
+}
+
+std::pair<double, double>
+median_p95 (std::vector<double> v, size_t skip)
+{
+  if (v.size () <= skip)
+    return {0, 0};
+  v.erase (v.begin (), v.begin () + skip);
+  std::sort (v.begin (), v.end ());
+  return {v[v.size () / 2], v[std::min (v.size () - 1, (size_t) (v.size () * 0.95))]};
+}
+
+/* Renders `frames` frames of mocapsrc into memory (so that rendering is not timed). */
+std::vector<GstSample *>
+render_frames (const std::string & source, int width, int height, int frames)
+{
+  char desc[1024];
+  std::snprintf (desc, sizeof desc, "%s num-buffers=%d ! video/x-raw,format=RGBx,width=%d,"
+      "height=%d,framerate=30/1 ! appsink name=sink sync=false", source.c_str (), frames, width,
+      height);
+  GstElement *pipeline = gst_parse_launch (desc, NULL);
+  GstElement *sink = gst_bin_get_by_name (GST_BIN (pipeline), "sink");
+  gst_element_set_state (pipeline, GST_STATE_PLAYING);
+  std::vector<GstSample *> out;
+  GstSample *s;
+  while ((s = gst_app_sink_pull_sample (GST_APP_SINK (sink))))
+    out.push_back (s);
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  gst_object_unref (sink);
+  gst_object_unref (pipeline);
+  return out;
+}
+
+/* Pushes `frames` through "appsrc ! chain ! fakesink", timing the named elements; returns the
+ * wall-clock seconds. */
+double
+time_chain (const std::vector<GstSample *> &frames, const std::string & chain,
+    const std::vector<std::string> &timed, std::map<std::string, Timing> &timings)
+{
+  const std::string desc = "appsrc name=src format=time ! " + chain + " ! fakesink sync=false";
+  GstElement *pipeline = gst_parse_launch (desc.c_str (), NULL);
+  GstElement *src = gst_bin_get_by_name (GST_BIN (pipeline), "src");
+  std::vector<GstPad *> pads;
+  for (const std::string & name : timed) {
+    GstElement *e = gst_bin_get_by_name (GST_BIN (pipeline), name.c_str ());
+    GstPad *sinkpad = gst_element_get_static_pad (e, "sink");
+    GstPad *srcpad = gst_element_get_static_pad (e, "src");
+    gst_pad_add_probe (sinkpad, GST_PAD_PROBE_TYPE_BUFFER, on_enter, &timings[name], NULL);
+    gst_pad_add_probe (srcpad, GST_PAD_PROBE_TYPE_BUFFER, on_leave, &timings[name], NULL);
+    pads.push_back (sinkpad);
+    pads.push_back (srcpad);
+    gst_object_unref (e);
+  }
+  g_object_set (src, "caps", gst_sample_get_caps (frames[0]), "block", TRUE, "max-buffers",
+      (guint64) 8, NULL);
+  /* copies made before the clock starts, so that copying is not timed */
+  std::vector<GstBuffer *> copies;
+  for (size_t i = 0; i < frames.size (); i++) {
+    GstBuffer *copy = gst_buffer_copy_deep (gst_sample_get_buffer (frames[i]));
+    GST_BUFFER_PTS (copy) = gst_util_uint64_scale (i, GST_SECOND, 30);
+    GST_BUFFER_DURATION (copy) = GST_SECOND / 30;
+    copies.push_back (copy);
+  }
+  gst_element_set_state (pipeline, GST_STATE_PLAYING);
+  const auto start = std::chrono::steady_clock::now ();
+  for (GstBuffer *b : copies)
+    gst_app_src_push_buffer (GST_APP_SRC (src), b);
+  gst_app_src_end_of_stream (GST_APP_SRC (src));
+  GstBus *bus = gst_element_get_bus (pipeline);
+  GstMessage *msg = gst_bus_timed_pop_filtered (bus, GST_CLOCK_TIME_NONE,
+      (GstMessageType) (GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  const double seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () -
+      start).count ();
+  if (GST_MESSAGE_TYPE (msg) == GST_MESSAGE_ERROR) {
+    GError *err = NULL;
+    gst_message_parse_error (msg, &err, NULL);
+    std::fprintf (stderr, "%s: %s\n", chain.c_str (), err->message);
+    g_error_free (err);
+  }
+  gst_message_unref (msg);
+  gst_object_unref (bus);
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  for (GstPad *p : pads)
+    gst_object_unref (p);
+  gst_object_unref (src);
+  gst_object_unref (pipeline);
+  return seconds;
+}
+
+std::string
+build_tree (int poses)
+{
+  const std::string path = std::string (g_get_tmp_dir ()) + "/bench-tracking-" +
+      std::to_string (poses) + ".mtree";
+  if (g_file_test (path.c_str (), G_FILE_TEST_EXISTS))
+    return path;
+  std::printf ("building a %d-pose tree into %s ...\n", poses, path.c_str ());
+  std::fflush (stdout);
+  const std::string cmd = std::string (MOCAP_TREE_PROGRAM) + " build --quiet --poses " +
+      std::to_string (poses) + " --output \"" + path + "\"";
+  if (std::system (cmd.c_str ()) != 0) {
+    std::fprintf (stderr, "%s failed\n", cmd.c_str ());
+    std::exit (1);
+  }
+  return path;
+}
+
+int
+speed (const std::string & tree, const std::vector<int> &sizes, int frames)
+{
+  /* one core: the streaming threads and llvmpipe share it */
+  cpu_set_t set;
+  CPU_ZERO (&set);
+  CPU_SET (0, &set);
+  sched_setaffinity (0, sizeof set, &set);
+
+  const std::string source = "mocapsrc lead-in=1 noise=3 seed=3 background=scene camera-distance=6000 motion=\"" +
+      data ("motions/cmu/01_01.bvh") + "\"";
+  std::printf ("treefilter ms/frame on one core (320x240 working resolution; %d frames of the "
+      "held-out clip 01_01, the first 40 not timed)\n", frames);
+  std::printf ("%-34s %8s %10s %8s %8s\n", "tree", "nodes", "median ms", "p95 ms", "frames");
+  const std::vector<GstSample *> small = render_frames (source, 320, 240, frames);
+  std::vector<std::pair<std::string, std::string>> trees;
+  for (int n : sizes)
+    trees.push_back ({std::to_string (n) + " poses", build_tree (n)});
+  trees.push_back ({"default", tree});
+  for (const auto & [label, path] : trees) {
+    std::map<std::string, Timing> t;
+    time_chain (small, "bgsubtract learn-frames=30 ! silpyramid ! treefilter name=tf "
+        "post-messages=false" + tree_property (path), {"tf"}, t);
+    const auto [median, p95] = median_p95 (t["tf"].ms, 40);
+    std::printf ("%-34s %8s %10.3f %8.3f %8zu\n", label.c_str (), "", median, p95,
+        t["tf"].ms.size ());
+    std::fflush (stdout);
+  }
+
+  std::printf ("\nThe whole chain at 640x480 (one core): ms/frame of each element\n");
+  const std::vector<GstSample *> big = render_frames (source, 640, 480, frames);
+  std::map<std::string, Timing> t;
+  const double seconds = time_chain (big, "bgsubtract name=bg learn-frames=30 ! "
+      "silpyramid name=sp ! treefilter name=tf post-messages=false" + tree_property (tree),
+      {"bg", "sp", "tf"}, t);
+  double total = 0;
+  for (const char *name : {"bg", "sp", "tf"}) {
+    const auto [median, p95] = median_p95 (t[name].ms, 40);
+    total += median;
+    std::printf ("%-12s median %.3f ms, p95 %.3f ms\n", name, median, p95);
+  }
+  std::printf ("sum of medians %.3f ms: %.0f frames/s; wall clock %.0f frames/s over %zu "
+      "frames\n", total, 1000.0 / total, big.size () / seconds, big.size ());
+  for (GstSample *s : small)
+    gst_sample_unref (s);
+  for (GstSample *s : big)
+    gst_sample_unref (s);
+  return 0;
+}
+
+}  // namespace
+
+int
+main (int argc, char **argv)
+{
+  gst_init (&argc, &argv);
+  const gchar *env = g_getenv ("MOCAP_DATA_DIR");
+  data_dir = env ? env : MOCAP_SOURCE_DATA_DIR;
+  g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */
+  if (argc < 2) {
+    std::fprintf (stderr, "usage: %s figure4|accuracy|speed [options]\n", argv[0]);
+    return 2;
+  }
+  const std::string mode = argv[1];
+  std::string tree, clip = data ("motions/moves/swing-right-arm.bvh");
+  bool verbose = false;
+  std::string only;
+  std::vector<int> sizes = {5000, 20000};
+  int frames = 240;
+  std::vector<std::string> clips;
+  for (int i = 2; i < argc; i++) {
+    const std::string a = argv[i];
+    if (a == "--tree" && i + 1 < argc)
+      tree = argv[++i];
+    else if (a == "--clip" && i + 1 < argc)
+      clip = argv[++i];
+    else if (a == "--verbose")
+      verbose = true;
+    else if (a == "--only" && i + 1 < argc)
+      only = argv[++i];
+    else if (a == "--frames" && i + 1 < argc)
+      frames = std::atoi (argv[++i]);
+    else if (a == "--sizes" && i + 1 < argc) {
+      sizes.clear ();
+      std::stringstream ss (argv[++i]);
+      std::string item;
+      while (std::getline (ss, item, ','))
+        if (!item.empty ())
+          sizes.push_back (std::atoi (item.c_str ()));
+    } else if (a.rfind ("--", 0) != 0)
+      clips.push_back (a);
+    else {
+      std::fprintf (stderr, "unknown option %s\n", a.c_str ());
+      return 2;
+    }
+  }
+  std::printf ("machine: %u cores; %s\n\n", g_get_num_processors (), gst_version_string ());
+  if (mode == "figure4")
+    return figure4 (clip, tree, verbose, only);
+  if (mode == "accuracy")
+    return accuracy (clips.empty ()? std::vector<std::string> {"01_01", "cmuGolf", "12_03",
+        "13_42"} : clips, tree);
+  if (mode == "speed")
+    return speed (tree, sizes, frames);
+  std::fprintf (stderr, "unknown mode %s\n", mode.c_str ());
+  return 2;
+}

@@ -1,0 +1,280 @@
+/* treefilter and poseeval: the pose meta on every frame, the bus messages, the accuracy on a
+ * clip the small test tree was built from, and every bad input as a clear error.
+ *
+ * The tree is a small one (4,000 poses of 13_29, jumping jacks), built by meson before the test
+ * runs (MOCAP_TEST_TREE).
+ *
+ * SPDX-License-Identifier: LGPL-2.1-or-later
+ */
+#include <gst/check/gstcheck.h>
+#include <gst/app/gstappsink.h>
+#include <glib/gstdio.h>
+
+#include <string>
+#include <vector>
+
+#include "gst/mocap/mocapmeta.h"
+
+namespace {
+
+std::string
+data_path (const char *relative)
+{
+  const gchar *dir = g_getenv ("MOCAP_DATA_DIR");
+  fail_unless (dir != NULL, "MOCAP_DATA_DIR is not set");
+  return std::string (dir) + "/" + relative;
+}
+
+std::string
+tree_path ()
+{
+  const gchar *tree = g_getenv ("MOCAP_TEST_TREE");
+  fail_unless (tree != NULL, "MOCAP_TEST_TREE is not set");
+  return tree;
+}
+
+/* 13_29 from its second second, 3 s, after a second of empty street. */
+std::string
+source ()
+{
+  return "mocapsrc motion=\"" + data_path ("motions/cmu/13_29.bvh") +
+      "\" lead-in=1 background=scene num-buffers=120 ! video/x-raw,width=320,height=240,"
+      "framerate=30/1 ! bgsubtract learn-frames=25 ! silpyramid";
+}
+
+struct Run {
+  std::vector<GstSample *> samples;
+  std::vector<GstMessage *> messages;  /* element messages */
+  GstMessage *error = NULL;
+  ~Run () {
+    for (GstSample *s : samples)
+      gst_sample_unref (s);
+    for (GstMessage *m : messages)
+      gst_message_unref (m);
+    if (error)
+      gst_message_unref (error);
+  }
+  const GstStructure *message (const char *name) const {
+    for (GstMessage *m : messages)
+      if (gst_structure_has_name (gst_message_get_structure (m), name))
+        return gst_message_get_structure (m);
+    return NULL;
+  }
+  guint count (const char *name) const {
+    guint n = 0;
+    for (GstMessage *m : messages)
+      n += gst_structure_has_name (gst_message_get_structure (m), name);
+    return n;
+  }
+  std::string error_text () const {
+    if (!error)
+      return "";
+    GError *e = NULL;
+    gchar *debug = NULL;
+    gst_message_parse_error (error, &e, &debug);
+    std::string text = std::string (e->message) + " | " + (debug ? debug : "");
+    g_error_free (e);
+    g_free (debug);
+    return text;
+  }
+};
+
+/* Runs "<description> ! appsink name=sink" to EOS or error, keeping every sample and every
+ * element message. */
+void
+run (const std::string & description, Run & out)
+{
+  const std::string desc = description + " ! appsink name=sink sync=false";
+  GError *error = NULL;
+  GstElement *pipeline = gst_parse_launch (desc.c_str (), &error);
+  fail_unless (pipeline != NULL, "%s: %s", desc.c_str (), error ? error->message : "");
+  GstElement *sink = gst_bin_get_by_name (GST_BIN (pipeline), "sink");
+  GstBus *bus = gst_element_get_bus (pipeline);
+  if (gst_element_set_state (pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE) {
+    while (GstSample *sample = gst_app_sink_pull_sample (GST_APP_SINK (sink)))
+      out.samples.push_back (sample);
+  }
+  /* the stream has ended (or failed): the messages are all on the bus, EOS's after the rest */
+  while (GstMessage *m = gst_bus_timed_pop_filtered (bus, 5 * GST_SECOND,
+          (GstMessageType) (GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT | GST_MESSAGE_EOS))) {
+    if (GST_MESSAGE_TYPE (m) == GST_MESSAGE_ELEMENT) {
+      out.messages.push_back (m);
+      continue;
+    }
+    if (GST_MESSAGE_TYPE (m) == GST_MESSAGE_ERROR && !out.error) {
+      out.error = m;
+      break;
+    }
+    gst_message_unref (m);
+    break;
+  }
+  gst_object_unref (bus);
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  gst_object_unref (sink);
+  gst_object_unref (pipeline);
+}
+
+/* The estimate (not mocapsrc's ground truth) of a buffer. */
+const GstMocapPoseMeta *
+estimate (GstSample * sample)
+{
+  return gst_buffer_get_mocap_pose_meta (gst_sample_get_buffer (sample), FALSE);
+}
+
+}  // namespace
+
+/* Every frame carries the estimate; the person is found after the lead-in, then tracked, with
+ * joints inside the frame and the meta's fields filled. */
+GST_START_TEST (test_pose_meta_on_every_frame)
+{
+  Run r;
+  run (source () + " ! treefilter tree=\"" + tree_path () + "\"", r);
+  fail_unless (r.error == NULL, "%s", r.error_text ().c_str ());
+  fail_unless_equals_int (r.samples.size (), 120);
+  guint tracking = 0, lost_or_init = 0;
+  for (size_t i = 0; i < r.samples.size (); i++) {
+    const GstMocapPoseMeta *m = estimate (r.samples[i]);
+    fail_unless (m != NULL, "frame %zu has no pose meta", i);
+    fail_if (m->ground_truth);
+    fail_unless_equals_string (m->body, "A5");
+    if (i < 25) {
+      /* the empty street: nobody to find */
+      fail_if (m->state == GST_MOCAP_TRACKING_TRACKING, "frame %zu: tracking nobody", i);
+      lost_or_init++;
+      continue;
+    }
+    if (m->state != GST_MOCAP_TRACKING_TRACKING)
+      continue;
+    tracking++;
+    fail_unless (m->confidence > 0.0f && m->confidence <= 1.0f);
+    fail_unless_equals_int (m->frame_width, 320);
+    for (int j = 0; j < GST_MOCAP_N_JOINTS; j++) {
+      fail_unless (m->joints_2d[j][0] > 0 && m->joints_2d[j][0] < 320, "joint %d x %f", j,
+          m->joints_2d[j][0]);
+      fail_unless (m->joints_2d[j][1] > 0 && m->joints_2d[j][1] < 240, "joint %d y %f", j,
+          m->joints_2d[j][1]);
+    }
+    /* the person is some 4 m in front of the camera */
+    fail_unless (m->root_position[2] > 2500 && m->root_position[2] < 6000, "depth %f",
+        m->root_position[2]);
+  }
+  fail_unless (lost_or_init == 25);
+  fail_unless (tracking >= 85, "tracking in %u of 95 frames", tracking);
+}
+GST_END_TEST;
+
+/* poseeval posts its verdict at EOS; on the tree's own motion it is accurate. */
+GST_START_TEST (test_poseeval_measures_the_tracking)
+{
+  Run r;
+  run (source () + " ! treefilter tree=\"" + tree_path () + "\" ! poseeval", r);
+  fail_unless (r.error == NULL, "%s", r.error_text ().c_str ());
+  const GstStructure *s = r.message ("poseeval");
+  fail_unless (s != NULL, "no poseeval message");
+  guint frames = 0;
+  gdouble err2d = -1, mpjpe = -1, pck = -1;
+  fail_unless (gst_structure_get_uint (s, "frames", &frames));
+  fail_unless (gst_structure_get_double (s, "err2d-px", &err2d));
+  fail_unless (gst_structure_get_double (s, "mpjpe-mm", &mpjpe));
+  fail_unless (gst_structure_get_double (s, "pck", &pck));
+  const gchar *verdict = gst_structure_get_string (s, "verdict");
+  fail_unless (verdict != NULL);
+  /* the lead-in's frames have nobody in them: not counted */
+  fail_unless_equals_int (frames, 90);
+  fail_unless (err2d > 0 && err2d < 6.0, "err2d %.2f px", err2d);
+  fail_unless (mpjpe > 0 && mpjpe < 150.0, "mpjpe %.1f mm", mpjpe);
+  fail_unless (pck > 0.8, "pck %.3f", pck);
+  fail_if (g_str_equal (verdict, "fail"));
+}
+GST_END_TEST;
+
+/* post-messages: one "pose" element message a frame, with the state and the joints. */
+GST_START_TEST (test_pose_messages)
+{
+  Run r;
+  run (source () + " ! treefilter post-messages=true tree=\"" + tree_path () + "\"", r);
+  fail_unless (r.error == NULL, "%s", r.error_text ().c_str ());
+  fail_unless_equals_int (r.count ("pose"), 120);
+  const GstStructure *last = NULL;
+  for (GstMessage *m : r.messages)
+    if (gst_structure_has_name (gst_message_get_structure (m), "pose"))
+      last = gst_message_get_structure (m);
+  fail_unless (gst_structure_has_field (last, "state"));
+  fail_unless (gst_structure_has_field (last, "confidence"));
+  fail_unless (gst_structure_has_field (last, "timestamp"));
+}
+GST_END_TEST;
+
+/* Bad input: each a GST_ELEMENT_ERROR that says what to do. */
+GST_START_TEST (test_bad_input)
+{
+  {
+    Run r;
+    run (source () + " ! treefilter tree=/nonexistent/A5.mtree", r);
+    fail_unless (r.error != NULL);
+    fail_unless (r.error_text ().find ("mocap-tree build") != std::string::npos, "%s",
+        r.error_text ().c_str ());
+    fail_unless (r.samples.empty ());
+  }
+  {
+    /* a corrupt tree: the real one, truncated */
+    gchar *bytes = NULL;
+    gsize length = 0;
+    fail_unless (g_file_get_contents (tree_path ().c_str (), &bytes, &length, NULL));
+    gchar *dir = g_dir_make_tmp ("treefilter-XXXXXX", NULL);
+    const std::string bad = std::string (dir) + "/bad.mtree";
+    fail_unless (g_file_set_contents (bad.c_str (), bytes, length / 2, NULL));
+    g_free (bytes);
+    Run r;
+    run (source () + " ! treefilter tree=\"" + bad + "\"", r);
+    fail_unless (r.error != NULL);
+    fail_unless (r.error_text ().find ("truncated") != std::string::npos, "%s",
+        r.error_text ().c_str ());
+    g_unlink (bad.c_str ());
+    g_rmdir (dir);
+    g_free (dir);
+  }
+  {
+    /* a tree of another body */
+    Run r;
+    run (source () + " ! treefilter body=B3 tree=\"" + tree_path () + "\"", r);
+    fail_unless (r.error != NULL);
+    fail_unless (r.error_text ().find ("not B3") != std::string::npos, "%s",
+        r.error_text ().c_str ());
+  }
+  {
+    /* no silpyramid upstream */
+    Run r;
+    run ("videotestsrc num-buffers=3 ! video/x-raw,width=320,height=240 ! treefilter tree=\"" +
+        tree_path () + "\"", r);
+    fail_unless (r.error != NULL);
+    fail_unless (r.error_text ().find ("put silpyramid before it") != std::string::npos, "%s",
+        r.error_text ().c_str ());
+  }
+  {
+    /* poseeval without ground truth */
+    Run r;
+    run ("videotestsrc num-buffers=40 ! video/x-raw,width=320,height=240 ! bgsubtract ! "
+        "silpyramid ! treefilter tree=\"" + tree_path () + "\" ! poseeval", r);
+    fail_unless (r.error != NULL);
+    fail_unless (r.error_text ().find ("ground-truth") != std::string::npos, "%s",
+        r.error_text ().c_str ());
+  }
+}
+GST_END_TEST;
+
+static Suite *
+treefilter_suite (void)
+{
+  Suite *s = suite_create ("treefilter");
+  TCase *tc = tcase_create ("general");
+  tcase_set_timeout (tc, 300);
+  suite_add_tcase (s, tc);
+  tcase_add_test (tc, test_pose_meta_on_every_frame);
+  tcase_add_test (tc, test_poseeval_measures_the_tracking);
+  tcase_add_test (tc, test_pose_messages);
+  tcase_add_test (tc, test_bad_input);
+  return s;
+}
+
+GST_CHECK_MAIN (treefilter);
