@@ -104,8 +104,7 @@ double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, cons
   return d * tree_.level(0).width / tl.width;
 }
 
-double TreeFilter::logPrior(const Pose& pose, std::uint32_t node,
-                            const std::array<bool, kNumBodyParts>& hidden) const {
+double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   if (particles_.empty()) return 0.0;
   // eq. 2 with eq. 8 (and 9): Σ_k w_k N(x; x_k, Λ), Λ widened by the node's own spread of poses
   // (a node stands for all its members) and by the tree's spacing of poses.
@@ -117,20 +116,15 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node,
   // faces, the one thing a silhouette cannot tell from its mirror image — keeps its Gaussian:
   // the prior is what keeps the track from flipping front to back. log((1 − f)·e^(−x) + f) is
   // taken as max(log(1 − f) − x, log f), within log 2.
-  const double dt = 1.0 / options_.frame_rate;
-  const std::array<double, kNumBodyParts> sigma =
-      frameSigmas(options_.transition, dt, options_.dynamics, hidden, options_.occlusion_factor);
-  const double q2 = options_.pose_quantum * options_.pose_quantum;
+  // frame_sigma2_: eq. 8's (or 9's) σ² for this frame, with the tree's spacing, set by step()
   std::array<float, kNumJoints> inv_sigma2;
   for (int j = 1; j < kNumJoints; ++j) {
     const int p = index(kJointParts[j]);
     const double spread = node == kNoTreeNode ? 0.0 : tree_.poseSpread(node, static_cast<BodyPart>(p));
-    inv_sigma2[j] = static_cast<float>(1.0 / (sigma[p] * sigma[p] + spread * spread + q2));
+    inv_sigma2[j] = static_cast<float>(1.0 / (frame_sigma2_[p] + spread * spread));
   }
-  const double root_sigma = sigma[index(kJointParts[0])];
   const double root_spread = node == kNoTreeNode ? 0.0 : tree_.rootRotationSpread(node);
-  inv_sigma2[0] = static_cast<float>(1.0 / (root_sigma * root_sigma + root_spread * root_spread +
-                                            options_.heading_quantum * options_.heading_quantum));
+  inv_sigma2[0] = static_cast<float>(1.0 / (root_sigma2_ + root_spread * root_spread));
   const double keep = std::log1p(-options_.part_floor), floor = std::log(options_.part_floor);
   const double body_floor = std::log(options_.prior_floor);
   // Σ_k w_k·(...) as a log-sum-exp over the particles.
@@ -235,6 +229,15 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   std::array<bool, kNumBodyParts> hidden{};
   if (hidden_parts && options_.dynamics == Dynamics::kDm2) hidden = *hidden_parts;
   const bool had_prior = !particles_.empty();
+  {
+    // eq. 8's σ (eq. 9's for DM2's hidden parts) for one frame, widened by the tree's spacing
+    const std::array<double, kNumBodyParts> sigma = frameSigmas(
+        options_.transition, 1.0 / options_.frame_rate, options_.dynamics, hidden, options_.occlusion_factor);
+    for (int p = 0; p < kNumBodyParts; ++p)
+      frame_sigma2_[p] = sigma[p] * sigma[p] + options_.pose_quantum * options_.pose_quantum;
+    const double root = sigma[index(kJointParts[0])];
+    root_sigma2_ = root * root + options_.heading_quantum * options_.heading_quantum;
+  }
   const double inv_2s2 = 0.5 / (options_.likelihood_sigma * options_.likelihood_sigma);
 
   // Level 0: every node when there is no prior (detection), else the nodes the prior favours.
@@ -247,7 +250,7 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   } else {
     std::vector<std::pair<double, std::uint32_t>> priors(top.node_count);
     for (std::uint32_t i = 0; i < top.node_count; ++i)
-      priors[i] = {logPrior(top_poses_[i], top.first_node + i, hidden), top.first_node + i};
+      priors[i] = {logPrior(top_poses_[i], top.first_node + i), top.first_node + i};
     const size_t keep = std::min<size_t>(priors.size(), options_.max_prior_candidates);
     std::nth_element(priors.begin(), priors.begin() + (keep - 1), priors.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
@@ -260,7 +263,7 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
       for (const Candidate& parent : candidates) {
         const std::uint32_t first = tree_.firstChild(parent.node), count = tree_.childCount(parent.node);
         for (std::uint32_t c = first; c < first + count; ++c) {
-          const double lp = particles_.empty() ? detectionPrior(tree_.heading(c)) : logPrior(tree_.pose(c), c, hidden);
+          const double lp = particles_.empty() ? detectionPrior(tree_.heading(c)) : logPrior(tree_.pose(c), c);
           children.push_back({c, {}, 0.0, lp, 0.0});
         }
       }
@@ -293,7 +296,7 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
     const std::uint32_t count = tree_.memberCount(c.node);
     for (std::uint32_t i = 0; i < count; ++i) {
       Member m{c.node, i, tree_.memberPose(c.node, i), c.placement, c.distance, 0.0};
-      const double prior = had_prior ? logPrior(m.pose, kNoTreeNode, hidden) : detectionPrior(tree_.memberHeading(c.node, i));
+      const double prior = had_prior ? logPrior(m.pose, kNoTreeNode) : detectionPrior(tree_.memberHeading(c.node, i));
       m.log_post = prior + log_likelihood;
       members.push_back(std::move(m));
     }

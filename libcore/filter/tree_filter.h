@@ -124,8 +124,7 @@ class TreeFilter {
   double evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
                   int level) const;
   // The prior of a node standing for its members' poses, or (node kNoTreeNode) of one pose.
-  double logPrior(const Pose& pose, std::uint32_t node,
-                  const std::array<bool, kNumBodyParts>& hidden) const;
+  double logPrior(const Pose& pose, std::uint32_t node) const;
   double detectionPrior(float heading) const;
   void prune(std::vector<Candidate>& candidates, const Observation& obs, int level) const;
   Placement refine(std::uint32_t node, Placement placement, const Observation& obs, int level,
@@ -142,6 +141,8 @@ class TreeFilter {
   std::vector<Particle> particles_;
   double scale_ = 0.0;             // tracked placement scale (0: none yet)
   double turn_ = 0.0;              // rad/frame about the vertical, smoothed
+  std::array<double, kNumBodyParts> frame_sigma2_{};  // this frame's σ² of eq. 8/9, per part
+  double root_sigma2_ = 0.0;                          // ... of the root's rotation
   double last_heading_ = 0.0;
   int bad_frames_ = 0;
   bool had_pose_ = false;
