@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -116,33 +117,106 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   // faces, the one thing a silhouette cannot tell from its mirror image — keeps its Gaussian:
   // the prior is what keeps the track from flipping front to back. log((1 − f)·e^(−x) + f) is
   // taken as max(log(1 − f) − x, log f), within log 2.
+  //
+  // The squared distances are partDistances2's (θ² ≈ 8·(1 − |q·q'|)), for all particles at
+  // once: the loops over k run in SIMD lanes.
   // frame_sigma2_: eq. 8's (or 9's) σ² for this frame, with the tree's spacing, set by step()
-  std::array<float, kNumJoints> inv_sigma2;
-  for (int j = 1; j < kNumJoints; ++j) {
-    const int p = index(kJointParts[j]);
+  std::array<float, kNumBodyParts> inv_part;
+  for (int p = 0; p < kNumBodyParts; ++p) {
     const double spread = node == kNoTreeNode ? 0.0 : tree_.poseSpread(node, static_cast<BodyPart>(p));
-    inv_sigma2[j] = static_cast<float>(1.0 / (frame_sigma2_[p] + spread * spread));
+    inv_part[p] = static_cast<float>(8.0 / (frame_sigma2_[p] + spread * spread));
   }
   const double root_spread = node == kNoTreeNode ? 0.0 : tree_.rootRotationSpread(node);
-  inv_sigma2[0] = static_cast<float>(1.0 / (root_sigma2_ + root_spread * root_spread));
-  const double keep = std::log1p(-options_.part_floor), floor = std::log(options_.part_floor);
-  const double body_floor = std::log(options_.prior_floor);
+  const float inv_root = static_cast<float>(8.0 / (root_sigma2_ + root_spread * root_spread));
+  const int count = static_cast<int>(particles_.size());
+  alignas(32) float parts[kNumBodyParts][64];
+  alignas(32) float root[64];
+  for (auto& part : parts) std::fill(part, part + count, 0.0f);
+  std::fill(root, root + count, 0.0f);
+  const std::vector<int>& joints = transitionJoints();
+  for (size_t t = 0; t < joints.size(); ++t) {
+    const int j = joints[t];
+    const glm::quat& a = pose.rotations[j];
+    const float* __restrict qw = rotations_[4 * t].data();
+    const float* __restrict qx = rotations_[4 * t + 1].data();
+    const float* __restrict qy = rotations_[4 * t + 2].data();
+    const float* __restrict qz = rotations_[4 * t + 3].data();
+    const float inv = j == 0 ? inv_root : inv_part[index(kJointParts[j])];
+    float* __restrict out = j == 0 ? root : parts[index(kJointParts[j])];
+    for (int k = 0; k < count; ++k) {
+      const float d = std::fabs(a.w * qw[k] + a.x * qx[k] + a.y * qy[k] + a.z * qz[k]);
+      out[k] += inv * (1.0f - std::min(d, 1.0f));
+    }
+  }
+  const float keep = static_cast<float>(std::log1p(-options_.part_floor));
+  const float floor = static_cast<float>(std::log(options_.part_floor));
+  const float body_floor = static_cast<float>(std::log(options_.prior_floor));
+  alignas(32) float terms[64];
+  for (int k = 0; k < count; ++k) terms[k] = 0.0f;
+  for (const auto& part : parts)
+    for (int k = 0; k < count; ++k) terms[k] += std::max(keep - 0.5f * part[k], floor);
   // Σ_k w_k·(...) as a log-sum-exp over the particles.
-  const std::size_t count = particles_.size();
-  std::array<double, 64> terms;
   double top = kNegInf;
-  for (std::size_t k = 0; k < count; ++k) {
-    const Particle& particle = particles_[k];
-    float root2 = 0.0f;
-    const std::array<float, kNumBodyParts> parts = partDistances2(pose, particle.pose, inv_sigma2, root2);
-    double body = 0.0;
-    for (const float d2 : parts) body += std::max(keep - 0.5 * d2, floor);
-    terms[k] = particle.log_weight - 0.5 * root2 + std::max(body, body_floor);
-    top = std::max(top, terms[k]);
+  for (int k = 0; k < count; ++k) {
+    terms[k] = static_cast<float>(particles_[k].log_weight) - 0.5f * root[k] + std::max(terms[k], body_floor);
+    top = std::max(top, static_cast<double>(terms[k]));
   }
   double sum = 0.0;
-  for (std::size_t k = 0; k < count; ++k) sum += std::exp(terms[k] - top);
+  for (int k = 0; k < count; ++k) sum += std::exp(terms[k] - top);
   return top + std::log(sum);
+}
+
+void TreeFilter::gatherRotations() {
+  const std::vector<int>& joints = transitionJoints();
+  rotations_.resize(4 * joints.size());
+  for (size_t k = 0; k < particles_.size(); ++k)
+    for (size_t t = 0; t < joints.size(); ++t) {
+      const glm::quat& q = particles_[k].pose.rotations[joints[t]];
+      rotations_[4 * t][k] = q.w;
+      rotations_[4 * t + 1][k] = q.x;
+      rotations_[4 * t + 2][k] = q.y;
+      rotations_[4 * t + 3][k] = q.z;
+    }
+}
+
+void TreeFilter::topCandidates(std::vector<Candidate>& candidates) const {
+  // The prior of a node is a log-sum-exp over the particles k of log w_k − ½·θ²_root/σ² plus a
+  // body term between the whole-body floor and every part at its best (logPrior). With R the
+  // root's term max_k (log w_k − ½·θ²_root/σ²), the prior lies between R + body floor and
+  // R + best body + log K (a sum of K terms is at most K times the largest). Only the nodes whose upper bound reaches the max_prior_candidates-th
+  // best lower bound can be among the best: the prior is computed for those alone — the
+  // nodes that face another way are most of the tree and fall out here.
+  const TreeLevel& top = tree_.level(0);
+  const std::size_t n = top.node_count;
+  const std::size_t keep = std::min<std::size_t>(n, options_.max_prior_candidates);
+  const double keep_part = std::log1p(-options_.part_floor), body_floor = std::log(options_.prior_floor);
+  const double body_max = std::max(kNumBodyParts * keep_part, body_floor) +
+                          std::log(static_cast<double>(particles_.size())) + 1e-3;  // + float rounding
+  std::vector<double> root_term(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::quat& a = top_poses_[i].rotations[0];
+    const double spread = tree_.rootRotationSpread(top.first_node + static_cast<std::uint32_t>(i));
+    const double inv = 8.0 / (root_sigma2_ + spread * spread);
+    double best = kNegInf;
+    for (std::size_t k = 0; k < particles_.size(); ++k) {
+      const double d = std::min(1.0f, std::fabs(glm::dot(a, particles_[k].pose.rotations[0])));
+      best = std::max(best, particles_[k].log_weight - 0.5 * inv * (1.0 - d));
+    }
+    root_term[i] = best;
+  }
+  std::vector<double> sorted = root_term;
+  std::nth_element(sorted.begin(), sorted.begin() + (keep - 1), sorted.end(), std::greater<double>());
+  const double threshold = sorted[keep - 1] + body_floor;  // the keep-th best lower bound
+  std::vector<std::pair<double, std::uint32_t>> priors;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (root_term[i] + body_max < threshold) continue;
+    const std::uint32_t node = top.first_node + static_cast<std::uint32_t>(i);
+    priors.emplace_back(logPrior(top_poses_[i], node), node);
+  }
+  const std::size_t kept = std::min(priors.size(), keep);
+  std::nth_element(priors.begin(), priors.begin() + (kept - 1), priors.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t i = 0; i < kept; ++i) candidates.push_back({priors[i].second, {}, 0.0, priors[i].first, 0.0});
 }
 
 double TreeFilter::detectionPrior(float heading) const {
@@ -248,13 +322,7 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
     for (std::uint32_t i = 0; i < top.node_count; ++i)
       candidates.push_back({top.first_node + i, {}, 0.0, detectionPrior(tree_.heading(top.first_node + i)), 0.0});
   } else {
-    std::vector<std::pair<double, std::uint32_t>> priors(top.node_count);
-    for (std::uint32_t i = 0; i < top.node_count; ++i)
-      priors[i] = {logPrior(top_poses_[i], top.first_node + i), top.first_node + i};
-    const size_t keep = std::min<size_t>(priors.size(), options_.max_prior_candidates);
-    std::nth_element(priors.begin(), priors.begin() + (keep - 1), priors.end(),
-                     [](const auto& a, const auto& b) { return a.first > b.first; });
-    for (size_t i = 0; i < keep; ++i) candidates.push_back({priors[i].second, {}, 0.0, priors[i].first, 0.0});
+    topCandidates(candidates);
   }
   int evaluated = 0;
   for (int level = 0; level < levels; ++level) {
@@ -349,6 +417,7 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
     const glm::quat turn = glm::angleAxis(static_cast<float>(turn_), glm::vec3(0.0f, 1.0f, 0.0f));
     for (Particle& p : particles_) p.pose.rotations[0] = glm::normalize(turn * p.pose.rotations[0]);
   }
+  gatherRotations();
 
   estimate.state = had_prior ? TrackState::kTracking : TrackState::kInitialising;
   had_pose_ = true;

@@ -125,6 +125,10 @@ class TreeFilter {
                   int level) const;
   // The prior of a node standing for its members' poses, or (node kNoTreeNode) of one pose.
   double logPrior(const Pose& pose, std::uint32_t node) const;
+  // The top level's candidates when tracking: the max_prior_candidates nodes of highest prior.
+  void topCandidates(std::vector<Candidate>& candidates) const;
+  // Copies the particles' joint rotations into rotations_, for logPrior.
+  void gatherRotations();
   double detectionPrior(float heading) const;
   void prune(std::vector<Candidate>& candidates, const Observation& obs, int level) const;
   Placement refine(std::uint32_t node, Placement placement, const Observation& obs, int level,
@@ -139,6 +143,10 @@ class TreeFilter {
   std::vector<NodeBox> boxes_;     // per node
   std::vector<Pose> top_poses_;    // decoded poses of the top level, for the prior
   std::vector<Particle> particles_;
+  // The particles' rotations of the joints eq. 8 compares, component-major — [4·t + c][k]
+  // for the t-th joint of transitionJoints(), component c (w, x, y, z), particle k — so that
+  // logPrior compares a pose with all particles at once, in SIMD lanes.
+  std::vector<std::array<float, 64>> rotations_;
   double scale_ = 0.0;             // tracked placement scale (0: none yet)
   double turn_ = 0.0;              // rad/frame about the vertical, smoothed
   std::array<double, kNumBodyParts> frame_sigma2_{};  // this frame's σ² of eq. 8/9, per part

@@ -15,6 +15,8 @@
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
 
+#include "plugin.h"
+
 #include <opencv2/core.hpp>
 
 #include <algorithm>
@@ -185,6 +187,7 @@ main (int argc, char **argv)
         "Video to decode (default: the bundled vtest_part0.avi)", "PATH"},
     {NULL}
   };
+  mocap_bench::use_build_tree_plugin ();
   GOptionContext *ctx = g_option_context_new ("- time bgsubtract, silpyramid and segmentation");
   g_option_context_add_main_entries (ctx, entries, NULL);
   g_option_context_add_group (ctx, gst_init_get_option_group ());

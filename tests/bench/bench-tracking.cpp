@@ -19,6 +19,8 @@
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
 
+#include "plugin.h"
+
 #include <sched.h>
 #include <unistd.h>
 
@@ -385,7 +387,10 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
 int
 main (int argc, char **argv)
 {
+  mocap_bench::use_build_tree_plugin ();
   gst_init (&argc, &argv);
+  mocap_bench::require_elements ("mocapsrc", "bgsubtract", "silpyramid", "treefilter",
+      "poseeval", NULL);
   const gchar *env = g_getenv ("MOCAP_DATA_DIR");
   data_dir = env ? env : MOCAP_SOURCE_DATA_DIR;
   g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */

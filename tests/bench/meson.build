@@ -2,11 +2,13 @@
 # docs/benchmarks.md), never by the test suite.
 bench_foundation = executable('bench-foundation', 'bench-foundation.cpp',
   dependencies : [gst_dep, gstapp_dep, opencv_dep],
-  cpp_args : ['-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models')],
+  cpp_args : ['-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models'),
+              '-DMOCAP_BUILD_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst-plugin')],
   install : false)
 
 bench_tracking = executable('bench-tracking', 'bench-tracking.cpp',
   dependencies : [gst_dep, gstapp_dep],
   cpp_args : ['-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models'),
+              '-DMOCAP_BUILD_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst-plugin'),
               '-DMOCAP_TREE_PROGRAM="@0@"'.format(mocap_tree_exe.full_path())],
   install : false)
