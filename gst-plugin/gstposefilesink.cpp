@@ -554,20 +554,6 @@ gesture_json (const GstMocapGesture & g)
   return j;
 }
 
-static const char *
-state_name (GstMocapTrackingState state)
-{
-  switch (state) {
-    case GST_MOCAP_TRACKING_INITIALISING:
-      return "initialising";
-    case GST_MOCAP_TRACKING_TRACKING:
-      return "tracking";
-    case GST_MOCAP_TRACKING_LOST:
-      return "lost";
-  }
-  return "unknown";
-}
-
 /* One NDJSON line (docs/elements/posefilesink.md lists the fields). */
 static std::string
 ndjson_line (GstPoseFileSink * self, const State & state, GstBuffer * buffer,
@@ -585,7 +571,8 @@ ndjson_line (GstPoseFileSink * self, const State & state, GstBuffer * buffer,
   j["running_time_ns"] = clock_time_json (timed ?
       gst_segment_to_running_time (&segment, GST_FORMAT_TIME, pts) : GST_CLOCK_TIME_NONE);
   j["pose"] = meta->ground_truth ? "truth" : "estimate";
-  j["state"] = state_name (meta->state);
+  const gchar *state_name = gst_mocap_tracking_state_get_name (meta->state);
+  j["state"] = state_name ? state_name : "unknown";
   j["confidence"] = meta->confidence;
   j["body"] = fixed_string (meta->body, sizeof meta->body);
   j["node"] = meta->node_id == GST_MOCAP_NO_NODE ? Json (nullptr) : Json (meta->node_id);

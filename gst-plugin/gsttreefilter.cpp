@@ -110,14 +110,6 @@ struct Inner {
   std::unique_ptr<State> state;
 };
 
-const char *
-state_name (GstMocapTrackingState s)
-{
-  GEnumClass *klass = (GEnumClass *) g_type_class_peek (GST_TYPE_MOCAP_TRACKING_STATE);
-  GEnumValue *v = klass ? g_enum_get_value (klass, s) : NULL;
-  return v ? v->value_nick : "unknown";
-}
-
 GstMocapTrackingState
 to_meta (mocap::TrackState s)
 {
@@ -414,7 +406,7 @@ post_pose (GstTreeFilter * self, GstBuffer * buffer, const GstMocapPoseMeta * me
   const GstSegment *segment = &GST_BASE_TRANSFORM (self)->segment;
   const GstClockTime pts = GST_BUFFER_PTS (buffer);
   GstStructure *s = gst_structure_new ("pose",
-      "state", G_TYPE_STRING, state_name (meta->state),
+      "state", G_TYPE_STRING, gst_mocap_tracking_state_get_name (meta->state),
       "confidence", G_TYPE_DOUBLE, (gdouble) meta->confidence,
       "node", G_TYPE_UINT, meta->node_id,
       "body", G_TYPE_STRING, meta->body,

@@ -62,6 +62,20 @@ gst_mocap_tracking_state_get_type (void)
   return (GType) type;
 }
 
+const gchar *
+gst_mocap_tracking_state_get_name (GstMocapTrackingState state)
+{
+  switch (state) {
+    case GST_MOCAP_TRACKING_INITIALISING:
+      return "initialising";
+    case GST_MOCAP_TRACKING_TRACKING:
+      return "tracking";
+    case GST_MOCAP_TRACKING_LOST:
+      return "lost";
+  }
+  return NULL;
+}
+
 /* ---------------------------------------------------------------------------------------------
  * Skeleton
  * ------------------------------------------------------------------------------------------- */

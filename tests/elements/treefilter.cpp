@@ -199,9 +199,26 @@ GST_START_TEST (test_pose_messages)
   for (GstMessage *m : r.messages)
     if (gst_structure_has_name (gst_message_get_structure (m), "pose"))
       last = gst_message_get_structure (m);
-  fail_unless (gst_structure_has_field (last, "state"));
-  fail_unless (gst_structure_has_field (last, "confidence"));
-  fail_unless (gst_structure_has_field (last, "timestamp"));
+  /* the clip is tracked by its end: a pose in every array */
+  fail_unless_equals_string (gst_structure_get_string (last, "state"), "tracking");
+  gdouble confidence = -1;
+  fail_unless (gst_structure_get_double (last, "confidence", &confidence));
+  fail_unless (confidence >= 0 && confidence <= 1, "confidence %f", confidence);
+  guint node = 0;
+  fail_unless (gst_structure_get_uint (last, "node", &node) && node != GST_MOCAP_NO_NODE);
+  fail_unless_equals_string (gst_structure_get_string (last, "body"), "A5");
+  guint64 timestamp = 0;
+  fail_unless (gst_structure_get_uint64 (last, "timestamp", &timestamp));
+  fail_unless_equals_uint64 (timestamp, gst_util_uint64_scale (119, GST_SECOND, 30));
+  const struct { const char *name; guint size; } arrays[] = {
+    {"root", 3}, {"joints-3d", 81}, {"joints-2d", 54}, {"rotations", 108}
+  };
+  for (const auto & a : arrays) {
+    const GValue *v = gst_structure_get_value (last, a.name);
+    fail_unless (v && GST_VALUE_HOLDS_ARRAY (v), "%s", a.name);
+    fail_unless_equals_int (gst_value_array_get_size (v), a.size);
+  }
+  fail_unless (GST_VALUE_HOLDS_ARRAY (gst_structure_get_value (last, "occluded")));
 }
 GST_END_TEST;
 

@@ -168,6 +168,10 @@ GST_START_TEST (test_skeleton_api)
   fail_unless_equals_string (gst_mocap_body_part_get_name (GST_MOCAP_BODY_PART_LEFT_LOWER_ARM),
       "left-lower-arm");
   fail_unless (gst_mocap_body_part_get_name (GST_MOCAP_N_BODY_PARTS) == NULL);
+  fail_unless_equals_string (gst_mocap_tracking_state_get_name (GST_MOCAP_TRACKING_LOST), "lost");
+  fail_unless_equals_string (gst_mocap_tracking_state_get_name (GST_MOCAP_TRACKING_INITIALISING),
+      "initialising");
+  fail_unless (gst_mocap_tracking_state_get_name ((GstMocapTrackingState) 7) == NULL);
   for (guint j = 1; j < GST_MOCAP_N_JOINTS; j++)
     fail_unless (gst_mocap_joint_get_parent (j) < (gint) j);
   GEnumClass *e = (GEnumClass *) g_type_class_ref (GST_TYPE_MOCAP_TRACKING_STATE);

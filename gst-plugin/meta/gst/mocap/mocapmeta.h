@@ -283,6 +283,9 @@ typedef enum {
 
 GST_MOCAP_API GType gst_mocap_tracking_state_get_type (void);
 #define GST_TYPE_MOCAP_TRACKING_STATE (gst_mocap_tracking_state_get_type ())
+/** Returns: the state's name as in messages and files ("initialising", "tracking", "lost"),
+ * %NULL if out of range */
+GST_MOCAP_API const gchar *gst_mocap_tracking_state_get_name (GstMocapTrackingState state);
 
 #define GST_MOCAP_BODY_NAME_LEN 32
 #define GST_MOCAP_NO_NODE G_MAXUINT32
