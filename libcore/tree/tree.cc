@@ -403,7 +403,10 @@ std::string defaultTreePath(const std::string& body) {
     cache = std::filesystem::path(home) / ".cache";
   else
     cache = std::filesystem::temp_directory_path(ec);
-  return (cache / "gst-mocap" / "trees" / file).string();
+  const std::filesystem::path user = cache / "gst-mocap" / "trees" / file;
+  const std::string installed = dataPath("trees/" + file);
+  if (!std::filesystem::exists(user, ec) && std::filesystem::exists(installed, ec)) return installed;
+  return user.string();
 }
 
 void RowPrefixSums::assign(const cv::Mat& map) {

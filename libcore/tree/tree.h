@@ -215,8 +215,9 @@ class Tree {
 
 /// @brief Where `mocap-tree build` writes a body's tree by default and treefilter looks for it:
 /// $MOCAP_TREE_DIR/<body>.mtree when that is set; else dataPath("trees/<body>.mtree") when the
-/// data directory is the source tree's models/ and writable; else
-/// $XDG_CACHE_HOME/gst-mocap/trees/<body>.mtree ($XDG_CACHE_HOME defaulting to ~/.cache).
+/// data directory is the source tree's models/ and writable; else the user's cache,
+/// $XDG_CACHE_HOME/gst-mocap/trees/<body>.mtree ($XDG_CACHE_HOME defaulting to ~/.cache), unless
+/// only the data directory has one (a tree installed with the data: dataPath("trees/…")).
 std::string defaultTreePath(const std::string& body);
 
 /// @brief Prefix sums along each row of a CV_32F map: row(y)[x] = Σ_{x' < x} map(y, x'), so a

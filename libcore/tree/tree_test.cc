@@ -347,6 +347,18 @@ START_TEST(test_default_tree_path) {
   unsetenv("XDG_CACHE_HOME");
   setenv("HOME", "/home/u", 1);
   ck_assert(defaultTreePath("B3") == "/home/u/.cache/gst-mocap/trees/B3.mtree");
+  // A tree installed with the data is found when the cache has none; the cache's comes first.
+  std::filesystem::create_directories(scratch + "/trees");
+  std::ofstream(scratch + "/trees/B3.mtree") << "x";
+  ck_assert(defaultTreePath("B3") == scratch + "/trees/B3.mtree");
+  const std::string cache = scratch + "/cache";
+  setenv("XDG_CACHE_HOME", cache.c_str(), 1);
+  std::filesystem::create_directories(cache + "/gst-mocap/trees");
+  std::ofstream(cache + "/gst-mocap/trees/B3.mtree") << "x";
+  ck_assert(defaultTreePath("B3") == cache + "/gst-mocap/trees/B3.mtree");
+  std::filesystem::remove_all(cache);
+  std::filesystem::remove_all(scratch + "/trees");
+  unsetenv("XDG_CACHE_HOME");
   unsetenv("MOCAP_DATA_DIR");
   // From the build tree, with models/ writable: models/trees/.
   const std::string source = defaultTreePath("A5");
