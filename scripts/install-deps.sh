@@ -9,6 +9,7 @@ PACKAGES="
   gstreamer1.0-tools gstreamer1.0-plugins-base gstreamer1.0-plugins-good
   gstreamer1.0-libav gstreamer1.0-opencv
   libopencv-dev libglm-dev libosmesa6-dev nlohmann-json3-dev check
+  python3-gi gir1.2-gstreamer-1.0 gir1.2-gst-plugins-base-1.0
 "
 
 missing=""

@@ -36,6 +36,16 @@ test('example-cpp', sh,
     meson.project_source_root() / 'models' / 'motions' / 'cmu' / '13_32.bvh'],
   env : env, suite : 'export', timeout : 120, depends : gstmocap)
 
+# The Python example reads the pose and gesture bus messages with PyGObject.
+env = export_env
+env.set('GST_REGISTRY', meson.current_build_dir() / 'registry-example-python.bin')
+test('example-python', sh,
+  args : [files('example-python.sh'),
+    meson.project_source_root() / 'examples' / 'python' / 'print-poses.py',
+    meson.project_source_root() / 'models' / 'motions' / 'moves' / 'swing-right-arm.bvh',
+    test_tree.full_path()],
+  env : env, suite : 'export', timeout : 120, depends : [gstmocap, test_tree])
+
 # meson install into a temporary directory: the plugin, the metadata library, its headers and
 # .pc, the data; then the installed pieces used the way a user would.
 env = export_env
