@@ -359,7 +359,8 @@ gst_pose_eval_class_init (GstPoseEvalClass * klass)
   gst_element_class_set_static_metadata (element_class,
       "Pose accuracy", "Filter/Analyzer/Video",
       "Compares estimated poses with mocapsrc's ground truth and posts the accuracy (2D and 3D "
-      "joint errors, PCK, fail/error/success) at the end of the stream",
+      "joint errors, PCK, fail/error/success) as a \"poseeval\" element message at the end of "
+      "the stream",
       "gst-mocap developers");
   gst_element_class_add_static_pad_template (element_class, &sink_template);
   gst_element_class_add_static_pad_template (element_class, &src_template);

@@ -560,7 +560,8 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
   gst_element_class_set_static_metadata (element_class,
       "Tree-based pose filter", "Filter/Analyzer/Video",
       "Estimates the 3D pose of a body from its silhouette pyramid by tree-based Bayesian "
-      "filtering over a hierarchy of model silhouettes, and attaches it as metadata",
+      "filtering over a hierarchy of model silhouettes, and attaches it as metadata (with "
+      "post-messages, also a \"pose\" element message every frame)",
       "gst-mocap developers");
   GstCaps *caps = gst_caps_from_string ("video/x-raw");
   gst_element_class_add_pad_template (element_class,
