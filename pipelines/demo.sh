@@ -42,5 +42,7 @@ echo "Moves recognised (stream time, confidence):"
 sed -n 's/.*element message from element "gesture[0-9]*": gesture, name=(string)\([a-z-]*\), confidence=(double)\([0-9.]*\).*timestamp=(guint64)\([0-9]*\).*/\1 \2 \3/p' "$log" |
   awk '{ printf "  %6.2f s  %-16s %.2f\n", $3 / 1e9, $1, $2; n++ } END { if (!n) print "  none" }'
 echo "Accuracy against mocapsrc's ground truth:"
-sed -n 's/.*poseeval, \(frames=[^,]*\).*\(err2d-px=(double)[0-9.]*\).*\(mpjpe-mm=[^,]*\), \(pck=[^,]*\), \(verdict=[^,;]*\).*/  \1 \2 \3 \4 \5/p' "$log" | sed 's/([a-z0-9]*)//g'
+# the clip's mean 2D error (", err2d-px", not max-err2d-px), MPJPE, PCK and verdict
+sed -n 's/.*poseeval, frames=(uint)\([0-9]*\).*, err2d-px=(double)\([0-9.]*\).*, mpjpe-mm=(double)\([0-9.]*\), pck=(double)\([0-9.]*\), verdict=(string)\([a-z]*\).*/\1 \2 \3 \4 \5/p' "$log" |
+  awk '{ printf "  %d frames: mean 2D error %.2f px (at 320x240), MPJPE %.1f mm, PCK %.3f: %s\n", $1, $2, $3, $4, $5 }'
 echo "Wrote $out/demo.webm and $out/demo-*.png"
