@@ -235,8 +235,7 @@ gst_pose_eval_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     /* nobody in view (mocapsrc's lead-in): nothing to measure */
     return GST_FLOW_OK;
   }
-  const bool has_pose = estimate->state != GST_MOCAP_TRACKING_LOST &&
-      estimate->node_id != GST_MOCAP_NO_NODE;
+  const bool has_pose = gst_mocap_pose_meta_has_pose (estimate);
   mocap::FrameAccuracy frame;
   if (has_pose) {
     frame = mocap::frameAccuracy (joint_set (estimate), joint_set (truth), pck_px);

@@ -578,7 +578,7 @@ ndjson_line (GstPoseFileSink * self, const State & state, GstBuffer * buffer,
   j["node"] = meta->node_id == GST_MOCAP_NO_NODE ? Json (nullptr) : Json (meta->node_id);
   j["image_size_px"] = Json::array ({meta->frame_width, meta->frame_height});
 
-  if (meta->state == GST_MOCAP_TRACKING_LOST) {
+  if (!gst_mocap_pose_meta_has_pose (meta)) {
     j["root_mm"] = nullptr;
     j["joints"] = nullptr;
     j["occluded_parts"] = nullptr;
@@ -624,7 +624,7 @@ ndjson_line (GstPoseFileSink * self, const State & state, GstBuffer * buffer,
 static std::optional<mocap::Pose>
 world_pose (const BvhState & bvh, const GstMocapPoseMeta * meta)
 {
-  if (meta->state == GST_MOCAP_TRACKING_LOST)
+  if (!gst_mocap_pose_meta_has_pose (meta))
     return std::nullopt;
   mocap::Pose pose;
   const glm::vec3 root (meta->root_position[0], meta->root_position[1], meta->root_position[2]);

@@ -464,7 +464,7 @@ gst_pose_overlay_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fr
   /* Where the pose lies in this frame: the projection fitted to its own joints. A pose meta
    * that holds no pose (lost, or initialising without a candidate yet) has no fit. */
   std::optional<mocap::ProjectionFit> fit;
-  if (meta->state != GST_MOCAP_TRACKING_LOST && pose.Check ()) {
+  if (gst_mocap_pose_meta_has_pose (meta) && pose.Check ()) {
     const std::vector<glm::vec3> points (pose.joints_camera.begin (), pose.joints_camera.end ());
     const std::vector<glm::vec2> pixels (pose.joints_image.begin (), pose.joints_image.end ());
     fit = mocap::fitProjection (points, pixels, width, height);

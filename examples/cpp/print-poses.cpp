@@ -34,11 +34,8 @@ static const char *DEFAULT_PIPELINE =
 static const char *
 state_name (GstMocapTrackingState state)
 {
-  GEnumClass *klass = (GEnumClass *) g_type_class_ref (GST_TYPE_MOCAP_TRACKING_STATE);
-  GEnumValue *value = g_enum_get_value (klass, state);
-  const char *name = value ? value->value_nick : "unknown";
-  g_type_class_unref (klass);
-  return name;
+  const char *name = gst_mocap_tracking_state_get_name (state);
+  return name ? name : "unknown";
 }
 
 static void
@@ -48,8 +45,8 @@ print_pose (guint64 frame, GstBuffer * buffer, const GstMocapPoseMeta * pose)
       "body %s  %ux%u\n", frame, GST_TIME_ARGS (GST_BUFFER_PTS (buffer)),
       pose->ground_truth ? "truth" : "estimate", state_name (pose->state), pose->confidence,
       pose->body, pose->frame_width, pose->frame_height);
-  if (pose->state == GST_MOCAP_TRACKING_LOST)
-    return;                     /* the pose fields hold nothing */
+  if (!gst_mocap_pose_meta_has_pose (pose))
+    return;                     /* lost, or no candidate yet: the pose fields hold nothing */
   for (guint j = 0; j < GST_MOCAP_N_JOINTS; j++) {
     const gfloat *p = pose->joints_3d[j], *uv = pose->joints_2d[j];
     std::printf ("  %-17s %8.1f %8.1f %8.1f mm  %7.1f %7.1f px  %s\n",

@@ -381,6 +381,14 @@ gst_buffer_add_mocap_pose_meta (GstBuffer * buffer)
   return (GstMocapPoseMeta *) gst_buffer_add_meta (buffer, GST_MOCAP_POSE_META_INFO, NULL);
 }
 
+gboolean
+gst_mocap_pose_meta_has_pose (const GstMocapPoseMeta * meta)
+{
+  g_return_val_if_fail (meta != NULL, FALSE);
+  return meta->state != GST_MOCAP_TRACKING_LOST &&
+      (meta->ground_truth || meta->node_id != GST_MOCAP_NO_NODE);
+}
+
 GstMocapPoseMeta *
 gst_buffer_get_mocap_pose_meta (GstBuffer * buffer, gboolean ground_truth)
 {

@@ -450,15 +450,20 @@ GST_START_TEST (test_ndjson_fields_from_crafted_metas)
 
     b = timed_buffer (GST_CLOCK_TIME_NONE, GST_CLOCK_TIME_NONE);
     GstMocapPoseMeta *m = add_pose (b, FALSE, GST_MOCAP_TRACKING_INITIALISING, 9.0f);
-    m->node_id = GST_MOCAP_NO_NODE;
+    m->node_id = 3;                     /* initialising with a candidate: a pose */
     m->joints_3d[3][0] = NAN;
     memcpy (m->body, "b\xff\xfe", 4);   /* not UTF-8 */
+    fail_unless_equals_int (sink.push (b), GST_FLOW_OK);
+
+    b = timed_buffer (GST_CLOCK_TIME_NONE, GST_CLOCK_TIME_NONE);
+    m = add_pose (b, FALSE, GST_MOCAP_TRACKING_INITIALISING, 10.0f);
+    m->node_id = GST_MOCAP_NO_NODE;     /* no candidate yet: no pose */
     fail_unless_equals_int (sink.push (b), GST_FLOW_OK);
     sink.eos ();
     fail_unless (sink.messages (GST_MESSAGE_ERROR).empty ());
   }
   const std::vector<json> f = read_ndjson (path);
-  fail_unless_equals_int (f.size (), 3);
+  fail_unless_equals_int (f.size (), 4);
 
   fail_unless (f[0].at ("pose") == "estimate" && f[0].at ("body") == "9AR");
   fail_unless_equals_int (f[0].at ("node").get<int> (), 1007);
@@ -486,11 +491,15 @@ GST_START_TEST (test_ndjson_fields_from_crafted_metas)
   fail_unless (f[1].at ("duration_ns").is_null ());
   fail_unless (f[1].at ("gestures") == json::array () && f[1].at ("last_gesture").is_null ());
 
-  fail_unless (f[2].at ("state") == "initialising" && f[2].at ("node").is_null ());
+  fail_unless (f[2].at ("state") == "initialising" && f[2].at ("node") == 3);
   fail_unless (f[2].at ("pts_ns").is_null () && f[2].at ("running_time_ns").is_null ());
   fail_unless (f[2].at ("joints").at ("Spine1").at ("position_mm")[0].is_null ());   /* NaN */
   fail_unless (f[2].at ("body") == "b\xef\xbf\xbd\xef\xbf\xbd");  /* U+FFFD twice */
   fail_unless (f[2].at ("gestures").is_null ());
+
+  fail_unless (f[3].at ("state") == "initialising" && f[3].at ("node").is_null ());
+  fail_unless (f[3].at ("root_mm").is_null () && f[3].at ("joints").is_null () &&
+      f[3].at ("occluded_parts").is_null ());
 }
 GST_END_TEST;
 

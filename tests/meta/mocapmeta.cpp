@@ -172,6 +172,20 @@ GST_START_TEST (test_skeleton_api)
   fail_unless_equals_string (gst_mocap_tracking_state_get_name (GST_MOCAP_TRACKING_INITIALISING),
       "initialising");
   fail_unless (gst_mocap_tracking_state_get_name ((GstMocapTrackingState) 7) == NULL);
+
+  /* has_pose: an estimate needs a node; the truth has none; lost holds nothing */
+  GstBuffer *buffer = gst_buffer_new ();
+  GstMocapPoseMeta *pose = gst_buffer_add_mocap_pose_meta (buffer);
+  fail_if (gst_mocap_pose_meta_has_pose (pose));       /* initialising, no node */
+  pose->node_id = 7;
+  fail_unless (gst_mocap_pose_meta_has_pose (pose));
+  pose->state = GST_MOCAP_TRACKING_LOST;
+  fail_if (gst_mocap_pose_meta_has_pose (pose));
+  pose->state = GST_MOCAP_TRACKING_TRACKING;
+  pose->node_id = GST_MOCAP_NO_NODE;
+  pose->ground_truth = TRUE;
+  fail_unless (gst_mocap_pose_meta_has_pose (pose));
+  gst_buffer_unref (buffer);
   for (guint j = 1; j < GST_MOCAP_N_JOINTS; j++)
     fail_unless (gst_mocap_joint_get_parent (j) < (gint) j);
   GEnumClass *e = (GEnumClass *) g_type_class_ref (GST_TYPE_MOCAP_TRACKING_STATE);

@@ -359,6 +359,18 @@ GST_MOCAP_API GstMocapPoseMeta *gst_buffer_add_mocap_pose_meta (GstBuffer * buff
 GST_MOCAP_API GstMocapPoseMeta *gst_buffer_get_mocap_pose_meta (GstBuffer * buffer,
     gboolean ground_truth);
 
+/**
+ * gst_mocap_pose_meta_has_pose:
+ * @meta: a pose meta
+ *
+ * Whether the meta holds a pose: not when the person is lost, nor when an estimate is still
+ * initialising with no candidate yet (its @node_id is %GST_MOCAP_NO_NODE). Read the joints
+ * only when it does; otherwise they are zero.
+ *
+ * Returns: %TRUE when the pose fields hold a pose
+ */
+GST_MOCAP_API gboolean gst_mocap_pose_meta_has_pose (const GstMocapPoseMeta * meta);
+
 /* ---------------------------------------------------------------------------------------------
  * Gesture meta (gesture)
  * ------------------------------------------------------------------------------------------- */
