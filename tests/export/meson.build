@@ -36,6 +36,13 @@ test('example-cpp', sh,
     meson.project_source_root() / 'models' / 'motions' / 'cmu' / '13_32.bvh'],
   env : env, suite : 'export', timeout : 120, depends : gstmocap)
 
+# The game (examples/game) plays the move clips from the ground truth and writes its video.
+env = export_env
+env.set('GST_REGISTRY', meson.current_build_dir() / 'registry-game.bin')
+test('example-game', sh,
+  args : [files('game.sh'), example_game, test_tree],
+  env : env, suite : 'export', timeout : 120, depends : [gstmocap, test_tree])
+
 # meson install into a temporary directory: the plugin, the metadata library, its headers and
 # .pc, the data; then the installed pieces used the way a user would.
 env = export_env
