@@ -25,6 +25,14 @@
  *
  * A frame with nobody in it gets state `lost` and no pose; so does one no pose of the tree fits.
  *
+ * #GstTreeFilter:body `auto` chooses the body model: every body that has a tree where
+ * `mocap-tree build` puts it (`mocap-tree path --body NAME`) is tracked in parallel for the
+ * first second of frames with a person, the one whose estimates fit the silhouettes best (the
+ * lowest mean distance) is kept, and an element message named `body` says which: `body`
+ * (string), `tree` (string), `frames` (uint), `candidates` (GstValueArray of strings) and
+ * `distances` (GstValueArray of doubles, each candidate's mean distance). Meanwhile the
+ * buffers get the pose of the best so far.
+ *
  * With #GstTreeFilter:post-messages, every frame's pose is also an element message named `pose`,
  * for applications in any language:
  *
@@ -55,10 +63,13 @@
 
 #include "gsttreefilter.h"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "body/body_model.h"
 #include "filter/occlusion.h"
@@ -95,14 +106,40 @@ struct Settings {
   gboolean post_messages = DEFAULT_POST_MESSAGES;
 };
 
-struct State {
+/* The tracking of one tree: with body=auto one per available body until the first second of
+ * silhouettes has chosen among them, otherwise just one. */
+struct Track {
+  std::string path;
   mocap::Tree tree;
   std::unique_ptr<mocap::TreeFilter> filter;
   std::unique_ptr<mocap::OcclusionTest> occlusion;
   std::array<bool, mocap::kNumBodyParts> hidden {};     /* parts the last estimate hides */
+  mocap::Estimate estimate;                             /* this frame's */
+  double distance_sum = 0.0;    /* while choosing: the estimates' distances, */
+  int scored = 0;               /* over this many frames */
+  double meanDistance () const {
+    return scored ? distance_sum / scored : 1e300;
+  }
+};
+
+struct State {
+  std::vector<std::unique_ptr<Track>> tracks;
+  size_t active = 0;            /* the track whose pose the buffers get */
+  int choose_frames = -1;       /* body=auto: frames with a person still to score (-1: not
+                                   started; 0: chosen) */
   bool warned_several = false;
   bool checked_levels = false;
+  Track & track () {
+    return *tracks[active];
+  }
+  const Track & track () const {
+    return *tracks[active];
+  }
 };
+
+/* body=auto chooses from this many seconds of frames with a person in them */
+constexpr double kChooseSeconds = 1.0;
+constexpr const char *kAutoBody = "auto";
 
 struct Inner {
   std::mutex lock;
@@ -257,47 +294,82 @@ gst_tree_filter_start (GstBaseTransform * trans)
     std::lock_guard<std::mutex> guard (self->inner->lock);
     settings = self->inner->settings;
   }
-  const std::string path = settings.tree.empty () ?
-      mocap::defaultTreePath (settings.body) : settings.tree;
-  auto state = std::make_unique<State> ();
-  try {
-    state->tree = mocap::Tree::load (path, settings.tree.empty () ? settings.body : "");
-  }
-  catch (const mocap::TreeError & e) {
-    const gboolean exists = g_file_test (path.c_str (), G_FILE_TEST_EXISTS);
-    if (!exists)
+  const bool automatic = settings.body == kAutoBody;
+  std::vector<std::string> paths;
+  if (!settings.tree.empty ())
+    paths.push_back (settings.tree);
+  else if (!automatic)
+    paths.push_back (mocap::defaultTreePath (settings.body));
+  else {
+    for (const std::string & name : mocap::bodySizeNames ()) {
+      const std::string p = mocap::defaultTreePath (name);
+      if (g_file_test (p.c_str (), G_FILE_TEST_EXISTS))
+        paths.push_back (p);
+    }
+    if (paths.empty ()) {
       GST_ELEMENT_ERROR (self, RESOURCE, NOT_FOUND,
-          ("There is no tree for body %s at \"%s\".", settings.body.c_str (), path.c_str ()),
-          ("Build it with: mocap-tree build --body %s (the README's main command builds the "
-              "default body's), or point the tree property at a tree file. %s",
-              settings.body.c_str (), e.what ()));
-    else
-      GST_ELEMENT_ERROR (self, RESOURCE, READ, ("Cannot use the tree \"%s\".", path.c_str ()),
-          ("%s. Rebuild it with: mocap-tree build --body %s --output %s", e.what (),
-              settings.body.c_str (), path.c_str ()));
-    return FALSE;
+          ("body=auto found no tree to choose from (looked for \"%s\" and the other bodies' "
+              "beside it).", mocap::defaultTreePath (mocap::kDefaultBodyName).c_str ()),
+          ("Build one tree per body to choose among: mocap-tree build --body NAME "
+              "(mocap-tree build --body list lists them)."));
+      return FALSE;
+    }
   }
-  if (!settings.tree.empty () && settings.body != mocap::kDefaultBodyName &&
-      state->tree.body () != settings.body) {
-    GST_ELEMENT_ERROR (self, RESOURCE, READ, ("The tree \"%s\" is for body %s, not %s.",
-            path.c_str (), state->tree.body ().c_str (), settings.body.c_str ()),
-        ("Unset body to use the tree's, or build a tree for %s.", settings.body.c_str ()));
-    return FALSE;
+  auto state = std::make_unique<State> ();
+  for (const std::string & path : paths) {
+    auto track = std::make_unique<Track> ();
+    track->path = path;
+    const std::string body = settings.tree.empty () && !automatic ? settings.body : "";
+    try {
+      track->tree = mocap::Tree::load (path, body);
+    }
+    catch (const mocap::TreeError & e) {
+      const gboolean exists = g_file_test (path.c_str (), G_FILE_TEST_EXISTS);
+      const std::string wanted = automatic ? std::string ("NAME") : settings.body;
+      if (!exists)
+        GST_ELEMENT_ERROR (self, RESOURCE, NOT_FOUND,
+            ("There is no tree for body %s at \"%s\".", settings.body.c_str (), path.c_str ()),
+            ("Build it with: mocap-tree build --body %s (the README's main command builds the "
+                "default body's), or point the tree property at a tree file. %s",
+                settings.body.c_str (), e.what ()));
+      else
+        GST_ELEMENT_ERROR (self, RESOURCE, READ, ("Cannot use the tree \"%s\".", path.c_str ()),
+            ("%s. Rebuild it with: mocap-tree build --body %s --output %s", e.what (),
+                wanted.c_str (), path.c_str ()));
+      return FALSE;
+    }
+    if (!settings.tree.empty () && !automatic && settings.body != mocap::kDefaultBodyName &&
+        track->tree.body () != settings.body) {
+      GST_ELEMENT_ERROR (self, RESOURCE, READ, ("The tree \"%s\" is for body %s, not %s.",
+              path.c_str (), track->tree.body ().c_str (), settings.body.c_str ()),
+          ("Unset body to use the tree's, or build a tree for %s.", settings.body.c_str ()));
+      return FALSE;
+    }
+    try {
+      mocap::BodyModel body = mocap::loadBodyModel (track->tree.body ());
+      track->filter = std::make_unique<mocap::TreeFilter> (track->tree, body.skeleton,
+          filter_options (settings, NULL));
+      track->occlusion = std::make_unique<mocap::OcclusionTest> (std::move (body),
+          track->tree.camera ());
+    }
+    catch (const std::exception & e) {
+      GST_ELEMENT_ERROR (self, LIBRARY, INIT, ("Cannot track with the tree \"%s\".",
+              path.c_str ()), ("%s", e.what ()));
+      return FALSE;
+    }
+    GST_INFO_OBJECT (self, "tree %s: body %s, %u nodes in %d levels", path.c_str (),
+        track->tree.body ().c_str (), track->tree.nodeCount (), track->tree.levelCount ());
+    if (!state->tracks.empty () &&
+        track->tree.levelCount () != state->tracks.front ()->tree.levelCount ()) {
+      GST_ELEMENT_ERROR (self, RESOURCE, READ, ("The trees \"%s\" and \"%s\" have different "
+              "levels: body=auto cannot compare them.", state->tracks.front ()->path.c_str (),
+              path.c_str ()), ("Build them with the same --levels."));
+      return FALSE;
+    }
+    state->tracks.push_back (std::move (track));
   }
-  try {
-    mocap::BodyModel body = mocap::loadBodyModel (state->tree.body ());
-    state->filter = std::make_unique<mocap::TreeFilter> (state->tree, body.skeleton,
-        filter_options (settings, NULL));
-    state->occlusion = std::make_unique<mocap::OcclusionTest> (std::move (body),
-        state->tree.camera ());
-  }
-  catch (const std::exception & e) {
-    GST_ELEMENT_ERROR (self, LIBRARY, INIT, ("Cannot track with the tree \"%s\".",
-            path.c_str ()), ("%s", e.what ()));
-    return FALSE;
-  }
-  GST_INFO_OBJECT (self, "tree %s: body %s, %u nodes in %d levels", path.c_str (),
-      state->tree.body ().c_str (), state->tree.nodeCount (), state->tree.levelCount ());
+  if (state->tracks.size () == 1)
+    state->choose_frames = 0;   /* nothing to choose */
   std::lock_guard<std::mutex> guard (self->inner->lock);
   self->inner->state = std::move (state);
   return TRUE;
@@ -344,7 +416,7 @@ attach_pose (GstTreeFilter * self, GstVideoFrame * frame, const State & state,
   meta->ground_truth = FALSE;
   meta->frame_width = (guint) GST_VIDEO_FRAME_WIDTH (frame);
   meta->frame_height = (guint) GST_VIDEO_FRAME_HEIGHT (frame);
-  g_strlcpy (meta->body, state.tree.body ().c_str (), sizeof (meta->body));
+  g_strlcpy (meta->body, state.track ().tree.body ().c_str (), sizeof (meta->body));
   if (!e.has_pose)
     return;
   meta->confidence = (gfloat) e.confidence;
@@ -357,7 +429,7 @@ attach_pose (GstTreeFilter * self, GstVideoFrame * frame, const State & state,
   meta->joint_visible = 0;
   meta->occluded_parts = 0;
   for (int p = 0; p < GST_MOCAP_N_BODY_PARTS; p++)
-    if (state.hidden[p])
+    if (state.track ().hidden[p])
       meta->occluded_parts |= 1u << p;
   for (int j = 0; j < GST_MOCAP_N_JOINTS; j++) {
     const glm::quat & q = e.rotations[j];
@@ -374,7 +446,7 @@ attach_pose (GstTreeFilter * self, GstVideoFrame * frame, const State & state,
     meta->joint_confidence[j] = (gfloat) e.confidence;
     const bool inside = x >= -0.5 && y >= -0.5 && x < meta->frame_width - 0.5 &&
         y < meta->frame_height - 0.5;
-    if (inside && !state.hidden[gst_mocap_joint_get_body_part ((guint) j)])
+    if (inside && !state.track ().hidden[gst_mocap_joint_get_body_part ((guint) j)])
       meta->joint_visible |= 1u << j;
   }
 }
@@ -422,6 +494,62 @@ post_pose (GstTreeFilter * self, GstBuffer * buffer, const GstMocapPoseMeta * me
   gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));
 }
 
+/* body=auto: every track scores the frames where all of them have a pose by the distance of its
+ * estimate; the pose of the best so far goes on the buffers. After kChooseSeconds of such
+ * frames the best is kept, the others dropped, and a "body" message says which it is. */
+static void
+choose_body (GstTreeFilter * self, State & state, const GstVideoInfo * info)
+{
+  bool all = true;
+  for (const auto & track : state.tracks)
+    all = all && track->estimate.has_pose;
+  if (!all)
+    return;
+  if (state.choose_frames < 0) {
+    const double fps = GST_VIDEO_INFO_FPS_N (info) > 0 && GST_VIDEO_INFO_FPS_D (info) > 0 ?
+        (double) GST_VIDEO_INFO_FPS_N (info) / GST_VIDEO_INFO_FPS_D (info) : 30.0;
+    state.choose_frames = std::max (1, (int) std::lround (kChooseSeconds * fps));
+  }
+  for (const auto & track : state.tracks) {
+    track->distance_sum += track->estimate.distance;
+    track->scored++;
+  }
+  for (size_t i = 0; i < state.tracks.size (); i++)
+    if (state.tracks[i]->meanDistance () < state.track ().meanDistance ())
+      state.active = i;
+  if (--state.choose_frames > 0)
+    return;
+
+  GValue bodies = G_VALUE_INIT, distances = G_VALUE_INIT;
+  gst_value_array_init (&bodies, (guint) state.tracks.size ());
+  gst_value_array_init (&distances, (guint) state.tracks.size ());
+  std::string summary;
+  for (const auto & track : state.tracks) {
+    GValue v = G_VALUE_INIT;
+    g_value_init (&v, G_TYPE_STRING);
+    g_value_set_string (&v, track->tree.body ().c_str ());
+    gst_value_array_append_and_take_value (&bodies, &v);
+    g_value_init (&v, G_TYPE_DOUBLE);
+    g_value_set_double (&v, track->meanDistance ());
+    gst_value_array_append_and_take_value (&distances, &v);
+    summary += " " + track->tree.body () + " " + std::to_string (track->meanDistance ());
+  }
+  const Track & chosen = state.track ();
+  GST_INFO_OBJECT (self, "body=auto chose %s (%s) over %d frames; mean distances:%s",
+      chosen.tree.body ().c_str (), chosen.path.c_str (), chosen.scored, summary.c_str ());
+  GstStructure *s = gst_structure_new ("body", "body", G_TYPE_STRING,
+      chosen.tree.body ().c_str (), "tree", G_TYPE_STRING, chosen.path.c_str (),
+      "frames", G_TYPE_UINT, (guint) chosen.scored, NULL);
+  gst_structure_take_value (s, "candidates", &bodies);
+  gst_structure_take_value (s, "distances", &distances);
+  gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));
+
+  std::unique_ptr<Track> keep = std::move (state.tracks[state.active]);
+  state.tracks.clear ();
+  state.tracks.push_back (std::move (keep));
+  state.active = 0;
+}
+
 static GstFlowReturn
 gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * frame)
 {
@@ -446,10 +574,10 @@ gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
   }
   const GstMocapSilhouetteMeta *silhouette = gst_buffer_get_mocap_silhouette_meta (frame->buffer);
   if (pyramid->n_levels > 0 && !state->checked_levels) {
-    if ((int) pyramid->n_levels != state->tree.levelCount ()) {
+    if ((int) pyramid->n_levels != state->track ().tree.levelCount ()) {
       GST_ELEMENT_ERROR (self, STREAM, FORMAT,
           ("silpyramid gives %u levels, but the tree has %d.", pyramid->n_levels,
-              state->tree.levelCount ()),
+              state->track ().tree.levelCount ()),
           ("Set silpyramid's levels to as many as the tree's (mocap-tree info shows them)."));
       return GST_FLOW_ERROR;
     }
@@ -462,23 +590,28 @@ gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
     state->warned_several = true;
   }
 
-  state->filter->setOptions (filter_options (settings, &filter->in_info));
-  mocap::Estimate estimate;
   mocap::Observation observation;
-  if (pyramid->state == GST_MOCAP_SILHOUETTE_READY)
+  const bool ready = pyramid->state == GST_MOCAP_SILHOUETTE_READY;
+  if (ready)
     observation = make_observation (pyramid, silhouette);
   try {
-    if (pyramid->state == GST_MOCAP_SILHOUETTE_READY)
-      estimate = state->filter->step (observation, &state->hidden);
-    if (estimate.has_pose && settings.dynamics == GST_TREE_FILTER_DYNAMICS_DM2)
-      state->hidden = state->occlusion->hiddenParts (estimate.pose);
-    else if (!estimate.has_pose)
-      state->hidden.fill (false);
+    for (const auto & track : state->tracks) {
+      track->filter->setOptions (filter_options (settings, &filter->in_info));
+      track->estimate = ready ? track->filter->step (observation, &track->hidden) :
+          mocap::Estimate ();
+      if (track->estimate.has_pose && settings.dynamics == GST_TREE_FILTER_DYNAMICS_DM2)
+        track->hidden = track->occlusion->hiddenParts (track->estimate.pose);
+      else if (!track->estimate.has_pose)
+        track->hidden.fill (false);
+    }
   }
   catch (const std::exception & e) {
     GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Tracking failed."), ("%s", e.what ()));
     return GST_FLOW_ERROR;
   }
+  if (state->choose_frames != 0)
+    choose_body (self, *state, &filter->in_info);
+  const mocap::Estimate & estimate = state->track ().estimate;
   attach_pose (self, frame, *state, estimate, observation);
   if (settings.post_messages)
     post_pose (self, frame->buffer, gst_buffer_get_mocap_pose_meta (frame->buffer, FALSE));
@@ -499,7 +632,8 @@ gst_tree_filter_sink_event (GstBaseTransform * trans, GstEvent * event)
   GstTreeFilter *self = GST_TREE_FILTER (trans);
   /* after a seek the previous frame says nothing about the next: detect afresh */
   if (GST_EVENT_TYPE (event) == GST_EVENT_FLUSH_STOP && self->inner->state)
-    self->inner->state->filter->reset ();
+    for (const auto & track : self->inner->state->tracks)
+      track->filter->reset ();
   return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
 }
 
@@ -538,7 +672,9 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
   g_object_class_install_property (gobject_class, PROP_BODY,
       g_param_spec_string ("body", "Body",
           "Body size the tree is for (A5, 9AR, ... see models/body/sizes.tsv); with tree set, "
-          "the tree must be this body's", mocap::kDefaultBodyName, ready));
+          "the tree must be this body's. \"auto\": every body with a tree where mocap-tree build "
+          "puts it is tracked for the first second with a person, and the best fitting kept "
+          "(a \"body\" element message says which)", mocap::kDefaultBodyName, ready));
   g_object_class_install_property (gobject_class, PROP_LIKELIHOOD_SIGMA,
       g_param_spec_double ("likelihood-sigma", "Likelihood sigma",
           "sigma of the likelihood, eq. 3, on the distance normalised to the coarsest level: "

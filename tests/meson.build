@@ -34,6 +34,14 @@ test_tree = custom_target('test-tree',
   env : {'MOCAP_DATA_DIR' : meson.project_source_root() / 'models'},
   build_by_default : false)
 test_env.set('MOCAP_TEST_TREE', test_tree.full_path())
+# The same for the child boy130: treefilter body=auto chooses between the two.
+test_tree_boy130 = custom_target('test-tree-boy130',
+  output : 'test-13_29-boy130.mtree',
+  command : [mocap_tree_exe, 'build', '--body', 'boy130', '--motion', '13_29', '--poses', '4000',
+    '--output', '@OUTPUT@'],
+  env : {'MOCAP_DATA_DIR' : meson.project_source_root() / 'models'},
+  build_by_default : false)
+test_env.set('MOCAP_TEST_TREE_BOY130', test_tree_boy130.full_path())
 
 foreach t : gst_tests
   exe = executable('test-' + t[0], t[1],
@@ -42,7 +50,8 @@ foreach t : gst_tests
     install : false)
   env = test_env
   env.set('GST_REGISTRY', meson.current_build_dir() / 'registry-' + t[0] + '.bin')
-  test(t[0], exe, env : env, suite : 'gst', timeout : 600, depends : [gstmocap, test_tree])
+  test(t[0], exe, env : env, suite : 'gst', timeout : 600,
+    depends : [gstmocap, test_tree, test_tree_boy130])
 endforeach
 
 subdir('bench')

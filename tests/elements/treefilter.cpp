@@ -7,6 +7,7 @@
  * SPDX-License-Identifier: LGPL-2.1-or-later
  */
 #include <gst/check/gstcheck.h>
+#include <unistd.h>
 #include <gst/app/gstappsink.h>
 #include <glib/gstdio.h>
 
@@ -222,6 +223,71 @@ GST_START_TEST (test_pose_messages)
 }
 GST_END_TEST;
 
+/* body=auto: two trees of the same motion and size, for A5 and for the child boy130, where
+ * mocap-tree build puts them ($MOCAP_TREE_DIR); the body mocapsrc renders is chosen, said in a
+ * "body" message, and named in the pose meta from then on. */
+static std::string
+auto_tree_dir ()
+{
+  const gchar *boy = g_getenv ("MOCAP_TEST_TREE_BOY130");
+  fail_unless (boy != NULL, "MOCAP_TEST_TREE_BOY130 is not set");
+  gchar *dir = g_dir_make_tmp ("treefilter-auto-XXXXXX", NULL);
+  fail_unless (dir != NULL);
+  const std::string d = dir;
+  g_free (dir);
+  fail_unless (symlink (tree_path ().c_str (), (d + "/A5.mtree").c_str ()) == 0);
+  fail_unless (symlink (boy, (d + "/boy130.mtree").c_str ()) == 0);
+  return d;
+}
+
+static void
+remove_auto_tree_dir (const std::string & d)
+{
+  g_unlink ((d + "/A5.mtree").c_str ());
+  g_unlink ((d + "/boy130.mtree").c_str ());
+  g_rmdir (d.c_str ());
+}
+
+GST_START_TEST (test_body_auto_chooses_the_body)
+{
+  const std::string dir = auto_tree_dir ();
+  g_setenv ("MOCAP_TREE_DIR", dir.c_str (), TRUE);
+  for (const char *body : {"boy130", "A5"}) {
+    Run r;
+    run ("mocapsrc body=" + std::string (body) + " motion=\"" +
+        data_path ("motions/cmu/13_29.bvh") + "\" lead-in=1 background=scene num-buffers=90 ! "
+        "video/x-raw,width=320,height=240,framerate=30/1 ! bgsubtract learn-frames=25 ! "
+        "silpyramid ! treefilter body=auto", r);
+    fail_unless (r.error == NULL, "%s", r.error_text ().c_str ());
+    fail_unless_equals_int (r.count ("body"), 1);
+    const GstStructure *m = r.message ("body");
+    fail_unless_equals_string (gst_structure_get_string (m, "body"), body);
+    guint frames = 0;
+    fail_unless (gst_structure_get_uint (m, "frames", &frames));
+    fail_unless_equals_int (frames, 30);                /* a second at 30 frames/s */
+    const GValue *candidates = gst_structure_get_value (m, "candidates");
+    fail_unless_equals_int (gst_value_array_get_size (candidates), 2);
+    fail_unless_equals_int (gst_value_array_get_size (gst_structure_get_value (m,
+                "distances")), 2);
+    /* the last frames are the chosen body's, and tracked */
+    const GstMocapPoseMeta *last = estimate (r.samples.back ());
+    fail_unless_equals_string (last->body, body);
+    fail_unless (gst_mocap_pose_meta_has_pose (last));
+  }
+  /* with no tree where they are looked for: an error that says how to build them */
+  remove_auto_tree_dir (dir);
+  gchar *empty = g_dir_make_tmp ("treefilter-auto-XXXXXX", NULL);
+  g_setenv ("MOCAP_TREE_DIR", empty, TRUE);
+  Run r;
+  run (source () + " ! treefilter body=auto", r);
+  fail_unless (r.error != NULL);
+  fail_unless (r.error_text ().find ("mocap-tree build --body") != std::string::npos, "%s",
+      r.error_text ().c_str ());
+  g_rmdir (empty);
+  g_free (empty);
+}
+GST_END_TEST;
+
 /* Bad input: each a GST_ELEMENT_ERROR that says what to do. */
 GST_START_TEST (test_bad_input)
 {
@@ -291,6 +357,7 @@ treefilter_suite (void)
   tcase_add_test (tc, test_poseeval_measures_the_tracking);
   tcase_add_test (tc, test_pose_messages);
   tcase_add_test (tc, test_bad_input);
+  tcase_add_test (tc, test_body_auto_chooses_the_body);
   return s;
 }
 
