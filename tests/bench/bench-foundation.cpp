@@ -2,12 +2,15 @@
  * the bundled real video, and, in the same run on the same frames, of the stock `segmentation`
  * element (gst-plugins-bad's OpenCV MOG2) as the baseline.
  *
- *   bench-foundation [--frames N] [--single-thread] [--video PATH]
+ *   bench-foundation [--frames N] [--single-thread] [--video PATH] [--csv DIR]
  *
  * Each element is timed per frame between a probe on its sink pad and one on its src pad (the
  * elements transform in place in the streaming thread, so that is exactly its processing), over
  * the frames after warm-up (bgsubtract's learning frames). Frames are decoded beforehand and
  * pushed from memory, one writable copy each, so decoding and copies are not timed.
+ *
+ * With --csv DIR the table also goes to DIR/foundation.csv (DIR/foundation-single-thread.csv
+ * with --single-thread; tests/bench/csv.h), which tests/bench/plot-benchmarks draws.
  *
  * SPDX-License-Identifier: LGPL-2.1-or-later
  */
@@ -15,6 +18,7 @@
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
 
+#include "csv.h"
 #include "plugin.h"
 
 #include <opencv2/core.hpp>
@@ -179,12 +183,15 @@ main (int argc, char **argv)
   guint n_frames = 200;
   gboolean single_thread = FALSE;
   gchar *video = NULL;
+  gchar *csv_dir = NULL;
   GOptionEntry entries[] = {
     {"frames", 0, 0, G_OPTION_ARG_INT, &n_frames, "Frames to time (default 200)", "N"},
     {"single-thread", 0, 0, G_OPTION_ARG_NONE, &single_thread,
         "Keep OpenCV to one thread (all elements)", NULL},
     {"video", 0, 0, G_OPTION_ARG_FILENAME, &video,
         "Video to decode (default: the bundled vtest_part0.avi)", "PATH"},
+    {"csv", 0, 0, G_OPTION_ARG_FILENAME, &csv_dir,
+        "Also write the table to DIR/foundation[-single-thread].csv", "DIR"},
     {NULL}
   };
   mocap_bench::use_build_tree_plugin ();
@@ -197,6 +204,10 @@ main (int argc, char **argv)
     return 2;
   }
   g_option_context_free (ctx);
+  if (n_frames == 0 || n_frames > 100000) {
+    g_printerr ("--frames must be between 1 and 100000\n");
+    return 2;
+  }
   if (single_thread)
     cv::setNumThreads (0);
 
@@ -225,6 +236,8 @@ main (int argc, char **argv)
   };
   g_print ("%-38s %10s %10s %10s %8s\n", "element", "median ms", "mean ms", "p95 ms", "frames");
   double bg_median = 0, seg_median = 0;
+  mocap_bench::CsvTable table;
+  table.columns = {"element", "median_ms", "mean_ms", "p95_ms", "frames"};
   for (const Row & row : rows) {
     const std::vector<double> ms = run (frames, row.chain, row.timed);
     if (ms.empty ()) {
@@ -235,6 +248,9 @@ main (int argc, char **argv)
     const Summary s = summarise (ms);
     g_print ("%-38s %10.3f %10.3f %10.3f %8zu\n", row.label, s.median, s.mean, s.p95,
         ms.size ());
+    table.rows.push_back ({row.label, mocap_bench::csv_number (s.median),
+        mocap_bench::csv_number (s.mean), mocap_bench::csv_number (s.p95),
+        std::to_string (ms.size ())});
     if (row.label == rows[0].label)
       bg_median = s.median;
     if (row.label == rows[3].label)
@@ -243,8 +259,22 @@ main (int argc, char **argv)
   if (bg_median > 0 && seg_median > 0)
     g_print ("\nbgsubtract is %.1fx faster than segmentation (median, same frames, same run); "
         "target >= 3x\n", seg_median / bg_median);
+  bool saved = true;
+  if (csv_dir) {
+    gchar *name = g_path_get_basename (path.c_str ());
+    table.comments = {"bench-foundation: " + std::to_string (frames.size ()) + " frames of " +
+          name + " at 640x480 RGBA (the first " + std::to_string (kLearnFrames) +
+          " not timed), OpenCV threads: " +
+          (single_thread ? "1" : "default"), "measured " + mocap_bench::csv_today () + " on " +
+          cpu_model () + ", " + std::to_string (g_get_num_processors ()) + " cores; " +
+          gst_version_string () + "; OpenCV " + CV_VERSION};
+    g_free (name);
+    saved = mocap_bench::write_csv (csv_dir, single_thread ? "foundation-single-thread" :
+        "foundation", table);
+  }
   for (GstSample *s : frames)
     gst_sample_unref (s);
   g_free (video);
-  return 0;
+  g_free (csv_dir);
+  return saved ? 0 : 1;
 }

@@ -10,6 +10,10 @@
  *       treefilter ms/frame (median, p95) with trees of several sizes, pinned to one core;
  *       and the whole chain bgsubtract ! silpyramid ! treefilter at 640x480.
  *
+ * With --csv DIR each mode also writes its tables as DIR/figure4.csv, DIR/accuracy.csv,
+ * DIR/speed-trees.csv and DIR/speed-chain.csv (tests/bench/csv.h), which
+ * tests/bench/plot-benchmarks draws.
+ *
  * Every run is a real pipeline: mocapsrc (ground truth) ! bgsubtract ! silpyramid ! treefilter
  * ! poseeval; the verdict thresholds are poseeval's (docs/elements/poseeval.md).
  *
@@ -19,6 +23,7 @@
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
 
+#include "csv.h"
 #include "plugin.h"
 
 #include <sched.h>
@@ -37,6 +42,20 @@
 namespace {
 
 std::string data_dir;
+std::string csv_dir;            /* --csv: where to write the tables; empty: nowhere */
+
+/* Writes `table` as csv_dir/<name>.csv when --csv was given, with where and when it was
+ * measured as its first comment. */
+bool
+save_csv (const std::string & name, const std::string & what, mocap_bench::CsvTable table)
+{
+  if (csv_dir.empty ())
+    return true;
+  table.comments.insert (table.comments.begin (), {"bench-tracking: " + what, "measured " +
+          mocap_bench::csv_today () + " on " + std::to_string (g_get_num_processors ()) +
+          " cores; " + gst_version_string ()});
+  return mocap_bench::write_csv (csv_dir, name, table);
+}
 
 std::string
 data (const std::string & relative)
@@ -141,6 +160,9 @@ figure4 (const std::string & clip, const std::string & tree, bool verbose,
       runs.size ());
   std::printf ("%-14s %6s %6s %8s %10s %10s\n", "distance+dyn", "fail", "error", "success",
       "err2d px", "mpjpe mm");
+  mocap_bench::CsvTable table;
+  table.columns = {"distance", "dynamics", "runs", "fail", "error", "success", "err2d_px",
+    "mpjpe_mm"};
   for (const auto & [distance, dynamics] : configs) {
     if (!only.empty () && only != distance + "+" + dynamics)
       continue;
@@ -171,8 +193,16 @@ figure4 (const std::string & clip, const std::string & tree, bool verbose,
     std::printf ("%-14s %6d %6d %8d %10.2f %10.1f\n", (distance + "+" + dynamics).c_str (), fail,
         error, success, sum2d / measured, sum3d / measured);
     std::fflush (stdout);
+    table.rows.push_back ({distance, dynamics, std::to_string (measured), std::to_string (fail),
+        std::to_string (error), std::to_string (success),
+        mocap_bench::csv_number (sum2d / measured, 2),
+        mocap_bench::csv_number (sum3d / measured, 1)});
   }
-  return 0;
+  gchar *name = g_path_get_basename (clip.c_str ());
+  const std::string what = "figure4, " + std::string (name) + ", " +
+      std::to_string (runs.size ()) + " runs a configuration";
+  g_free (name);
+  return save_csv ("figure4", what, table) ? 0 : 1;
 }
 
 int
@@ -181,6 +211,9 @@ accuracy (const std::vector<std::string> &clips, const std::string & tree)
   std::printf ("Held-out clips over the bundled street, sensor noise 3, clothing jitter 10 mm\n");
   std::printf ("%-12s %7s %7s %6s %10s %10s %7s %9s\n", "clip", "frames", "tracked", "lost",
       "err2d px", "mpjpe mm", "pck", "verdict");
+  mocap_bench::CsvTable table;
+  table.columns = {"clip", "frames", "tracked", "lost", "err2d_px", "mpjpe_mm", "pck",
+    "verdict"};
   double s2 = 0, s3 = 0, sp = 0;
   int n = 0;
   for (const std::string & clip : clips) {
@@ -199,11 +232,15 @@ accuracy (const std::vector<std::string> &clips, const std::string & tree)
         e.estimated, e.lost, e.err2d, e.mpjpe, e.pck, e.verdict.c_str ());
     std::fflush (stdout);
     s2 += e.err2d, s3 += e.mpjpe, sp += e.pck, ++n;
+    table.rows.push_back ({clip, std::to_string (e.frames), std::to_string (e.estimated),
+        std::to_string (e.lost), mocap_bench::csv_number (e.err2d, 2),
+        mocap_bench::csv_number (e.mpjpe, 1), mocap_bench::csv_number (e.pck, 3), e.verdict});
   }
   if (n)
     std::printf ("%-12s %7s %7s %6s %10.2f %10.1f %7.3f\n", "mean", "", "", "", s2 / n, s3 / n,
         sp / n);
-  return 0;
+  return save_csv ("accuracy", "accuracy: held-out clips over the bundled street, noise 3, "
+      "jitter 10 mm; nwxor + dm2", table) ? 0 : 1;
 }
 
 struct Timing {
@@ -314,6 +351,23 @@ time_chain (const std::vector<GstSample *> &frames, const std::string & chain,
   return seconds;
 }
 
+/* The number of poses in a tree file, from `mocap-tree info`; 0 when it cannot tell. */
+unsigned
+tree_poses (const std::string & path)
+{
+  const std::string cmd = std::string (MOCAP_TREE_PROGRAM) + " info \"" + path + "\" 2>/dev/null";
+  FILE *pipe = popen (cmd.c_str (), "r");
+  if (!pipe)
+    return 0;
+  unsigned poses = 0;
+  char line[512];
+  while (std::fgets (line, sizeof line, pipe))
+    if (std::sscanf (line, "poses %u", &poses) == 1)
+      break;
+  pclose (pipe);
+  return poses;
+}
+
 std::string
 build_tree (int poses)
 {
@@ -351,6 +405,8 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
   for (int n : sizes)
     trees.push_back ({std::to_string (n) + " poses", build_tree (n)});
   trees.push_back ({"default", tree});
+  mocap_bench::CsvTable tree_table;
+  tree_table.columns = {"tree", "poses", "median_ms", "p95_ms", "frames"};
   for (const auto & [label, path] : trees) {
     std::map<std::string, Timing> t;
     time_chain (small, "bgsubtract learn-frames=30 ! silpyramid ! treefilter name=tf "
@@ -359,6 +415,10 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
     std::printf ("%-34s %8s %10.3f %8.3f %8zu\n", label.c_str (), "", median, p95,
         t["tf"].ms.size ());
     std::fflush (stdout);
+    if (!csv_dir.empty ())
+      tree_table.rows.push_back ({label, std::to_string (tree_poses (path.empty ()?
+                      data ("trees/A5.mtree") : path)), mocap_bench::csv_number (median),
+          mocap_bench::csv_number (p95), std::to_string (t["tf"].ms.size ())});
   }
 
   std::printf ("\nThe whole chain at 640x480 (one core): ms/frame of each element\n");
@@ -368,18 +428,31 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
       "silpyramid name=sp ! treefilter name=tf post-messages=false" + tree_property (tree),
       {"bg", "sp", "tf"}, t);
   double total = 0;
-  for (const char *name : {"bg", "sp", "tf"}) {
+  mocap_bench::CsvTable chain_table;
+  chain_table.columns = {"element", "median_ms", "p95_ms"};
+  const std::pair<const char *, const char *> elements[] = {
+    {"bg", "bgsubtract"}, {"sp", "silpyramid"}, {"tf", "treefilter"},
+  };
+  for (const auto & [name, element] : elements) {
     const auto [median, p95] = median_p95 (t[name].ms, 40);
     total += median;
     std::printf ("%-12s median %.3f ms, p95 %.3f ms\n", name, median, p95);
+    chain_table.rows.push_back ({element, mocap_bench::csv_number (median),
+        mocap_bench::csv_number (p95)});
   }
   std::printf ("sum of medians %.3f ms: %.0f frames/s; wall clock %.0f frames/s over %zu "
       "frames\n", total, 1000.0 / total, big.size () / seconds, big.size ());
+  const std::string clip = std::to_string (frames) + " frames of 01_01, the first 40 not timed";
+  chain_table.comments.push_back ("wall clock " + mocap_bench::csv_number (big.size () /
+          seconds, 0) + " frames/s");
+  const bool saved = save_csv ("speed-trees", "speed: treefilter at 320x240 on one core, " +
+      clip, tree_table) && save_csv ("speed-chain", "speed: the chain at 640x480 on one core, " +
+      clip, chain_table);
   for (GstSample *s : small)
     gst_sample_unref (s);
   for (GstSample *s : big)
     gst_sample_unref (s);
-  return 0;
+  return saved ? 0 : 1;
 }
 
 }  // namespace
@@ -395,7 +468,7 @@ main (int argc, char **argv)
   data_dir = env ? env : MOCAP_SOURCE_DATA_DIR;
   g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */
   if (argc < 2) {
-    std::fprintf (stderr, "usage: %s figure4|accuracy|speed [options]\n", argv[0]);
+    std::fprintf (stderr, "usage: %s figure4|accuracy|speed [options] [--csv DIR]\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1];
@@ -417,6 +490,8 @@ main (int argc, char **argv)
       only = argv[++i];
     else if (a == "--frames" && i + 1 < argc)
       frames = std::atoi (argv[++i]);
+    else if (a == "--csv" && i + 1 < argc)
+      csv_dir = argv[++i];
     else if (a == "--sizes" && i + 1 < argc) {
       sizes.clear ();
       std::stringstream ss (argv[++i]);
@@ -437,8 +512,13 @@ main (int argc, char **argv)
   if (mode == "accuracy")
     return accuracy (clips.empty ()? std::vector<std::string> {"01_01", "cmuGolf", "12_03",
         "13_42"} : clips, tree);
-  if (mode == "speed")
+  if (mode == "speed") {
+    if (frames <= 40) {
+      std::fprintf (stderr, "--frames must be more than the 40 frames not timed\n");
+      return 2;
+    }
     return speed (tree, sizes, frames);
+  }
   std::fprintf (stderr, "unknown mode %s\n", mode.c_str ());
   return 2;
 }
