@@ -12,3 +12,9 @@ bench_tracking = executable('bench-tracking', 'bench-tracking.cpp',
               '-DMOCAP_BUILD_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst-plugin'),
               '-DMOCAP_TREE_PROGRAM="@0@"'.format(mocap_tree_exe.full_path())],
   install : false)
+
+# Draws docs/images/bench-*.png from the benchmarks' CSV files (docs/data/*.csv).
+plot_benchmarks = executable('plot-benchmarks', 'plot-benchmarks.cpp',
+  dependencies : [dependency('glib-2.0'), opencv_imgcodecs_dep],
+  cpp_args : ['-DMOCAP_SOURCE_DIR="@0@"'.format(meson.project_source_root())],
+  install : false)
