@@ -13,6 +13,12 @@ bench_tracking = executable('bench-tracking', 'bench-tracking.cpp',
               '-DMOCAP_TREE_PROGRAM="@0@"'.format(mocap_tree_exe.full_path())],
   install : false)
 
+# The moves recognised in the tracker's estimates and in the truth, scored as gesture_eval does.
+bench_gesture = executable('bench-gesture', 'bench-gesture.cpp',
+  dependencies : [gst_dep, mocapmeta_dep, libcore_dep],
+  cpp_args : ['-DMOCAP_BUILD_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst-plugin')],
+  install : false)
+
 # Draws docs/images/bench-*.png from the benchmarks' CSV files (docs/data/*.csv).
 plot_benchmarks = executable('plot-benchmarks', 'plot-benchmarks.cpp',
   dependencies : [dependency('glib-2.0'), opencv_imgcodecs_dep],
