@@ -1,5 +1,6 @@
 // Which body parts an estimate hides from the camera: DM2's test (DESIGN.md §1.5, eq. 9) — "a part
-// whose projection is assigned to no pixel" of the part-ID image of the model in that pose.
+// whose projection is assigned to no pixel" of the part-ID image of the model in that pose — or,
+// beyond the paper, a part of which at least a given share of its projection is hidden.
 #pragma once
 
 #include <array>
@@ -20,8 +21,11 @@ class OcclusionTest {
   OcclusionTest(BodyModel body, const Camera& camera, cv::Size size = cv::Size(160, 120));
   ~OcclusionTest();
 
-  /// @brief true for the parts that cover fewer than `min_pixels` pixels.
-  std::array<bool, kNumBodyParts> hiddenParts(const Pose& pose, int min_pixels = 1);
+  /// @brief true for the parts that show on fewer than `min_pixels` pixels, or (with
+  /// `hidden_share` below 1) of whose projection at least `hidden_share` is hidden behind
+  /// other parts. `hidden_share` 1 is the paper's test: only wholly hidden parts.
+  std::array<bool, kNumBodyParts> hiddenParts(const Pose& pose, int min_pixels = 1,
+                                              double hidden_share = 1.0);
 
   const BodyModel& body() const { return body_; }
 

@@ -204,6 +204,24 @@ START_TEST(test_occlusion_hides_the_arm_behind_the_torso) {
   for (bool h : hidden) hidden_count += h;
   ck_assert(hidden_count >= 1);
   ck_assert(!hidden[index(BodyPart::HEAD)] && !hidden[index(BodyPart::TORSO)]);
+
+  // By share: at rest no part is half hidden; turned 60°, no part is wholly hidden (the paper's
+  // test finds none) but the far arm is mostly behind the body; a wholly hidden part is hidden
+  // by any share.
+  const auto front = occlusion.hiddenParts(Pose::rest(f.body.skeleton), 1, 0.5);
+  for (int p = 0; p < kNumBodyParts; ++p)
+    ck_assert_msg(!front[p], "%s half hidden at rest", std::string(kBodyPartNames[p]).c_str());
+  Pose turned = Pose::rest(f.body.skeleton);
+  turned.rotations[0] = glm::angleAxis(glm::radians(60.0f), glm::vec3(0, 1, 0));
+  int wholly = 0, half = 0;
+  for (bool h : occlusion.hiddenParts(turned)) wholly += h;
+  for (bool h : occlusion.hiddenParts(turned, 1, 0.5)) half += h;
+  ck_assert_int_eq(wholly, 0);
+  ck_assert_int_ge(half, 1);
+  const auto side = occlusion.hiddenParts(pose, 20, 0.5);
+  for (int p = 0; p < kNumBodyParts; ++p)
+    if (hidden[p]) ck_assert(side[p]);
+  ck_assert(!side[index(BodyPart::HEAD)] && !side[index(BodyPart::TORSO)]);
 }
 END_TEST
 

@@ -125,6 +125,7 @@ namespace {
   X(ClearDepth, decltype(&::glClearDepth))                     \
   X(Clear, decltype(&::glClear))                               \
   X(DepthFunc, decltype(&::glDepthFunc))                       \
+  X(LogicOp, decltype(&::glLogicOp))                           \
   X(PixelStorei, decltype(&::glPixelStorei))                   \
   X(ReadPixels, decltype(&::glReadPixels))                     \
   X(FrontFace, decltype(&::glFrontFace))                       \
@@ -232,6 +233,18 @@ layout(location = 0) out vec4 colour;  // an R8 target stores round(255 · part)
 void main() { colour = vec4(part); }
 )";
 
+// Coverage: every fragment writes its part's bit, 1 << index, across the four bytes of an RGBA8
+// target, and the framebuffer ORs them (glLogicOp) with no depth test: each pixel ends with the
+// set of all parts whose projection covers it, hidden or not.
+const char* const kPartCoverageFragmentShader = R"(#version 330 core
+flat in float part;
+layout(location = 0) out vec4 colour;
+void main() {
+  uint bit = 1u << uint(int(part * 255.0 + 0.5) - 1);
+  colour = vec4(uvec4(bit, bit >> 8u, bit >> 16u, bit >> 24u) & 255u) / 255.0;
+}
+)";
+
 const char* const kShadedVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position;  // mm, world frame
 layout(location = 1) in vec3 normal;    // world frame, any length
@@ -272,7 +285,7 @@ enum Attribute : GLuint { kPosition = 0, kNormal = 1, kPart = 2 };
 
 class Renderer::Impl {
  public:
-  enum class Output { kSilhouette, kPartIds, kShaded };
+  enum class Output { kSilhouette, kPartIds, kShaded, kPartCoverage };
 
   explicit Impl(const RendererOptions& options);
   ~Impl();
@@ -316,7 +329,7 @@ class Renderer::Impl {
   std::string driver_;
   GLint max_framebuffer_side_ = 0;
 
-  Program silhouette_program_, part_id_program_, shaded_program_;
+  Program silhouette_program_, part_id_program_, shaded_program_, part_coverage_program_;
   GLuint vertex_array_ = 0, position_buffer_ = 0, normal_buffer_ = 0, part_buffer_ = 0;
   GLuint index_buffer_ = 0;
   GLsizeiptr position_capacity_ = 0;
@@ -365,6 +378,7 @@ Renderer::Impl::Impl(const RendererOptions& options) : options_(options) {
 
     silhouette_program_ = buildProgram(kPositionVertexShader, kSilhouetteFragmentShader);
     part_id_program_ = buildProgram(kPartIdVertexShader, kPartIdFragmentShader);
+    part_coverage_program_ = buildProgram(kPartIdVertexShader, kPartCoverageFragmentShader);
     shaded_program_ = buildProgram(kShadedVertexShader, kShadedFragmentShader);
 
     gl_.GenVertexArrays(1, &vertex_array_);
@@ -639,7 +653,7 @@ std::vector<cv::Mat> Renderer::Impl::render(Output output,
   validate(meshes, camera, shading);
   const int width = camera.intrinsics.width, height = camera.intrinsics.height;
   const int count = static_cast<int>(meshes.size());
-  const bool rgba = output == Output::kShaded;
+  const bool rgba = output == Output::kShaded || output == Output::kPartCoverage;
   cv::Mat all(count * height, width, rgba ? CV_8UC4 : CV_8U);
   std::vector<cv::Mat> images(count);
   for (int i = 0; i < count; ++i) images[i] = all.rowRange(i * height, (i + 1) * height);
@@ -649,15 +663,17 @@ std::vector<cv::Mat> Renderer::Impl::render(Output output,
   const RenderMesh& first = *meshes.front();
   uploadTopology(first);
 
-  const Program& program = output == Output::kSilhouette ? silhouette_program_
-                           : output == Output::kPartIds  ? part_id_program_
-                                                         : shaded_program_;
+  const Program& program = output == Output::kSilhouette     ? silhouette_program_
+                           : output == Output::kPartIds      ? part_id_program_
+                           : output == Output::kPartCoverage ? part_coverage_program_
+                                                             : shaded_program_;
+  const bool shaded = output == Output::kShaded;
   gl_.UseProgram(program.id);
   const glm::mat4 cam_from_world = camera.camFromWorld();
   const glm::mat4 clip_from_world =
       clipFromCamera(camera.intrinsics, options_.near_mm, options_.far_mm) * cam_from_world;
   gl_.UniformMatrix4fv(program.clip_from_world, 1, GL_FALSE, &clip_from_world[0][0]);
-  if (rgba) {
+  if (shaded) {
     const glm::mat3 rotation(cam_from_world);
     gl_.UniformMatrix3fv(program.cam_from_world_rotation, 1, GL_FALSE, &rotation[0][0]);
     gl_.Uniform3fv(program.part_colours, kNumBodyParts, &shading->colours[0][0]);
@@ -672,11 +688,16 @@ std::vector<cv::Mat> Renderer::Impl::render(Output output,
     gl_.DisableVertexAttribArray(kPart);
   else
     gl_.EnableVertexAttribArray(kPart);
-  // A silhouette is the union of all triangles: no depth needed.
-  if (output == Output::kSilhouette)
-    gl_.Disable(GL_DEPTH_TEST);
-  else
+  // A silhouette is the union of all triangles, coverage that of each part's: no depth needed.
+  const bool depth = output != Output::kSilhouette && output != Output::kPartCoverage;
+  if (depth)
     gl_.Enable(GL_DEPTH_TEST);
+  else
+    gl_.Disable(GL_DEPTH_TEST);
+  if (output == Output::kPartCoverage) {
+    gl_.Enable(GL_COLOR_LOGIC_OP);
+    gl_.LogicOp(GL_OR);
+  }
 
   Framebuffer& fb = rgba ? rgba_fb_ : mask_fb_;
   const int tiles_per_pass = std::max(1, max_framebuffer_side_ / height);
@@ -687,8 +708,7 @@ std::vector<cv::Mat> Renderer::Impl::render(Output output,
     if (output != Output::kSilhouette) uploadParts(tiles);
     gl_.Viewport(0, 0, width, tiles * height);
     gl_.Scissor(0, 0, width, tiles * height);
-    gl_.Clear(output == Output::kSilhouette ? GL_COLOR_BUFFER_BIT
-                                            : GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl_.Clear(depth ? GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT : GL_COLOR_BUFFER_BIT);
     if (index_count_ > 0) {
       for (int t = 0; t < tiles; ++t) {
         gl_.Viewport(0, t * height, width, height);
@@ -702,6 +722,7 @@ std::vector<cv::Mat> Renderer::Impl::render(Output output,
     gl_.ReadPixels(0, 0, width, tiles * height, rgba ? GL_RGBA : GL_RED, GL_UNSIGNED_BYTE,
                    all.ptr(begin * height));
   }
+  if (output == Output::kPartCoverage) gl_.Disable(GL_COLOR_LOGIC_OP);
   checkGlError("rendering");
   releaseCurrent();
   return images;
@@ -716,6 +737,27 @@ cv::Mat Renderer::renderSilhouette(const RenderMesh& mesh, const Camera& camera)
 
 cv::Mat Renderer::renderPartIds(const RenderMesh& mesh, const Camera& camera) {
   return impl_->render(Impl::Output::kPartIds, {&mesh}, camera, nullptr).front();
+}
+
+cv::Mat Renderer::renderPartCoverage(const RenderMesh& mesh, const Camera& camera) {
+  return impl_->render(Impl::Output::kPartCoverage, {&mesh}, camera, nullptr).front();
+}
+
+std::array<int, kNumBodyParts> partCoverageCounts(const cv::Mat& coverage) {
+  CV_Assert(coverage.type() == CV_8UC4);
+  std::array<int, kNumBodyParts> counts{};
+  for (int y = 0; y < coverage.rows; ++y) {
+    const cv::Vec4b* row = coverage.ptr<cv::Vec4b>(y);
+    for (int x = 0; x < coverage.cols; ++x) {
+      std::uint32_t bits = row[x][0] | row[x][1] << 8 | row[x][2] << 16 | std::uint32_t(row[x][3]) << 24;
+      while (bits) {
+        const int p = __builtin_ctz(bits);
+        if (p < kNumBodyParts) ++counts[p];
+        bits &= bits - 1;
+      }
+    }
+  }
+  return counts;
 }
 
 cv::Mat Renderer::renderShaded(const RenderMesh& mesh, const Camera& camera,

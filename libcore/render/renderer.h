@@ -101,6 +101,10 @@ std::array<int, kNumBodyParts> partPixelCounts(const cv::Mat& part_ids);
 /// assigned to no pixel", eq. 9) — hidden behind another part or outside the image.
 std::array<bool, kNumBodyParts> visibleParts(const cv::Mat& part_ids, int min_pixels = 1);
 
+/// @brief How many pixels of a coverage image (Renderer::renderPartCoverage) each part's
+/// projection covers, whether it is seen there or hidden behind another part.
+std::array<int, kNumBodyParts> partCoverageCounts(const cv::Mat& coverage);
+
 /// @brief An offscreen OSMesa renderer (see the header for threads and the environment).
 ///
 /// Errors: invalid meshes, cameras or options throw std::invalid_argument; a failure of
@@ -121,6 +125,11 @@ class Renderer {
   /// @brief The part-ID image: CV_8U, partIdValue(part) of the front-most surface at each
   /// pixel, kPartIdBackground where there is none.
   cv::Mat renderPartIds(const RenderMesh& mesh, const Camera& camera);
+
+  /// @brief The coverage image: CV_8UC4, at each pixel the set of parts whose projection
+  /// covers it, seen or hidden — bit index(part) of the pixel's four bytes read as a
+  /// little-endian 32-bit word (partCoverageCounts counts them).
+  cv::Mat renderPartCoverage(const RenderMesh& mesh, const Camera& camera);
 
   /// @brief The shaded picture: CV_8UC4 in R, G, B, A byte order (GStreamer's RGBA, not
   /// OpenCV's BGR), alpha 255 on the body and (0, 0, 0, 0) elsewhere.

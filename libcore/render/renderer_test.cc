@@ -267,6 +267,48 @@ START_TEST(test_part_ids_label_raised_arm_and_hide_occluded_arm) {
 }
 END_TEST
 
+// Coverage: each part's whole projection, seen or hidden. The arm behind the back covers as
+// much as it does alone, though none of it is seen; the torso covers the same with or without
+// the arm in front; every part covers at least what it shows; the union is the silhouette.
+START_TEST(test_part_coverage_counts_hidden_pixels) {
+  Renderer renderer;
+  const Camera camera;
+  syn::FigureOptions options = raisedLeftArm();
+  options.right_arm = false;
+  const RenderMesh body = syn::figure(options);
+  const glm::vec3 arm_direction = glm::normalize(glm::vec3(0.3f, -1, 0));
+  RenderMesh behind, in_front;
+  syn::addArm(behind, glm::vec3(-100, 1400, -170), arm_direction, arm_direction, false, 0.6f);
+  syn::addArm(in_front, glm::vec3(-100, 1400, 170), arm_direction, arm_direction, false, 0.6f);
+  RenderMesh with_behind = body, with_front = body;
+  append(with_behind, behind);
+  append(with_front, in_front);
+
+  const cv::Mat coverage = renderer.renderPartCoverage(with_behind, camera);
+  ck_assert_int_eq(coverage.type(), CV_8UC4);
+  const auto covered = partCoverageCounts(coverage);
+  const auto seen = partPixelCounts(renderer.renderPartIds(with_behind, camera));
+  const auto alone = partPixelCounts(renderer.renderPartIds(behind, camera));
+  const int arm = index(BodyPart::RIGHT_UPPER_ARM);
+  ck_assert_int_eq(seen[arm], 0);
+  ck_assert_int_gt(alone[arm], 40);
+  ck_assert_int_eq(covered[arm], alone[arm]);
+  for (int p = 0; p < kNumBodyParts; ++p) ck_assert_int_ge(covered[p], seen[p]);
+
+  const int torso = index(BodyPart::TORSO);
+  const auto covered_front = partCoverageCounts(renderer.renderPartCoverage(with_front, camera));
+  const auto seen_front = partPixelCounts(renderer.renderPartIds(with_front, camera));
+  ck_assert_int_eq(covered_front[torso], covered[torso]);
+  ck_assert_int_lt(seen_front[torso], covered_front[torso] - 100);
+
+  cv::Mat any(coverage.size(), CV_8U);
+  for (int y = 0; y < coverage.rows; ++y)
+    for (int x = 0; x < coverage.cols; ++x)
+      any.at<std::uint8_t>(y, x) = coverage.at<cv::Vec4b>(y, x) != cv::Vec4b(0, 0, 0, 0) ? 255 : 0;
+  ck_assert_int_eq(differingPixels(any, renderer.renderSilhouette(with_behind, camera)), 0);
+}
+END_TEST
+
 // The shaded image: alpha is the silhouette, the background transparent black, each pixel its
 // part's colour times the Lambert factor, normals honoured when given.
 START_TEST(test_shaded_rgba_matches_silhouette_and_parts) {
@@ -584,6 +626,7 @@ static Suite* renderer_suite(void) {
   tcase_add_test(tc, test_pixels_are_where_camera_projects);
   tcase_add_test(tc, test_tpose_height_is_f_h_over_z);
   tcase_add_test(tc, test_part_ids_label_raised_arm_and_hide_occluded_arm);
+  tcase_add_test(tc, test_part_coverage_counts_hidden_pixels);
   tcase_add_test(tc, test_shaded_rgba_matches_silhouette_and_parts);
   tcase_add_test(tc, test_two_threads_render_identical_images);
   tcase_add_test(tc, test_batches_match_single_renders);
