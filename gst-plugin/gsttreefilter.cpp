@@ -86,6 +86,7 @@ namespace {
 const mocap::FilterOptions kFilterDefaults;
 constexpr GstTreeFilterDynamics DEFAULT_DYNAMICS = GST_TREE_FILTER_DYNAMICS_DM2;
 constexpr gboolean DEFAULT_POST_MESSAGES = TRUE;
+constexpr double DEFAULT_OCCLUSION_SHARE = 1.0;
 
 enum {
   PROP_0,
@@ -94,6 +95,7 @@ enum {
   PROP_LIKELIHOOD_SIGMA,
   PROP_DYNAMICS,
   PROP_OCCLUSION_FACTOR,
+  PROP_OCCLUSION_SHARE,
   PROP_POST_MESSAGES,
 };
 
@@ -103,6 +105,7 @@ struct Settings {
   double likelihood_sigma = kFilterDefaults.likelihood_sigma;
   GstTreeFilterDynamics dynamics = DEFAULT_DYNAMICS;
   double occlusion_factor = kFilterDefaults.occlusion_factor;
+  double occlusion_share = DEFAULT_OCCLUSION_SHARE;
   gboolean post_messages = DEFAULT_POST_MESSAGES;
 };
 
@@ -229,6 +232,9 @@ gst_tree_filter_set_property (GObject * object, guint prop_id, const GValue * va
     case PROP_OCCLUSION_FACTOR:
       s.occlusion_factor = g_value_get_double (value);
       break;
+    case PROP_OCCLUSION_SHARE:
+      s.occlusion_share = g_value_get_double (value);
+      break;
     case PROP_POST_MESSAGES:
       s.post_messages = g_value_get_boolean (value);
       break;
@@ -260,6 +266,9 @@ gst_tree_filter_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_OCCLUSION_FACTOR:
       g_value_set_double (value, s.occlusion_factor);
+      break;
+    case PROP_OCCLUSION_SHARE:
+      g_value_set_double (value, s.occlusion_share);
       break;
     case PROP_POST_MESSAGES:
       g_value_set_boolean (value, s.post_messages);
@@ -600,7 +609,8 @@ gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
       track->estimate = ready ? track->filter->step (observation, &track->hidden) :
           mocap::Estimate ();
       if (track->estimate.has_pose && settings.dynamics == GST_TREE_FILTER_DYNAMICS_DM2)
-        track->hidden = track->occlusion->hiddenParts (track->estimate.pose);
+        track->hidden = track->occlusion->hiddenParts (track->estimate.pose, 1,
+            settings.occlusion_share);
       else if (!track->estimate.has_pose)
         track->hidden.fill (false);
     }
@@ -688,6 +698,11 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
       g_param_spec_double ("occlusion-factor", "Occlusion factor",
           "m of eq. 9: how much more a hidden part may move from frame to frame (dm2)", 1.0,
           50.0, kFilterDefaults.occlusion_factor, playing));
+  g_object_class_install_property (gobject_class, PROP_OCCLUSION_SHARE,
+      g_param_spec_double ("occlusion-share", "Occlusion share",
+          "dm2: a body part counts as hidden when at least this share of its projection is "
+          "hidden behind other parts; 1 is the paper's test, only wholly hidden parts", 0.05,
+          1.0, DEFAULT_OCCLUSION_SHARE, playing));
   g_object_class_install_property (gobject_class, PROP_POST_MESSAGES,
       g_param_spec_boolean ("post-messages", "Post messages",
           "Post every frame's pose as a \"pose\" element message", DEFAULT_POST_MESSAGES,

@@ -42,6 +42,8 @@
 namespace {
 
 std::string data_dir;
+/* --treefilter: more properties for treefilter in figure4 and accuracy (an experiment's) */
+std::string treefilter_extra;
 std::string csv_dir;            /* --csv: where to write the tables; empty: nowhere */
 
 /* Writes `table` as csv_dir/<name>.csv when --csv was given, with where and when it was
@@ -133,7 +135,7 @@ tracking_pipeline (const std::string & source, const std::string & distance,
   return source + " ! video/x-raw,width=320,height=240,framerate=30/1 ! "
       "bgsubtract learn-frames=30 ! silpyramid distance=" + distance +
       " ! treefilter post-messages=false dynamics=" + dynamics + tree_property (tree) +
-      " ! poseeval ! fakesink sync=false";
+      (treefilter_extra.empty () ? "" : " " + treefilter_extra) + " ! poseeval ! fakesink sync=false";
 }
 
 int
@@ -468,7 +470,8 @@ main (int argc, char **argv)
   data_dir = env ? env : MOCAP_SOURCE_DATA_DIR;
   g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */
   if (argc < 2) {
-    std::fprintf (stderr, "usage: %s figure4|accuracy|speed [options] [--csv DIR]\n", argv[0]);
+    std::fprintf (stderr, "usage: %s figure4|accuracy|speed [--tree FILE] [--csv DIR] "
+        "[--treefilter \"PROP=VALUE ...\"] [--only CONFIG] [--verbose]\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1];
@@ -482,6 +485,8 @@ main (int argc, char **argv)
     const std::string a = argv[i];
     if (a == "--tree" && i + 1 < argc)
       tree = argv[++i];
+    else if (a == "--treefilter" && i + 1 < argc)
+      treefilter_extra = argv[++i];
     else if (a == "--clip" && i + 1 < argc)
       clip = argv[++i];
     else if (a == "--verbose")
