@@ -70,11 +70,15 @@ bool GestureOptions::Check() const {
                step_min_hip_height,      step_full_distance,     swing_low_height,
                swing_high_height,        swing_max_rise,         swing_other_max_height,
                swing_full_height,        raised_min_height,      raised_max_hold,
-               raise_lower_max_duration, raised_full_height,     raised_min_lateral}))
+               raise_lower_max_duration, raised_full_height,     raised_min_lateral,
+               step_min_duration,        raise_lower_min_duration}))
     return false;
   if (!positive({max_frame_gap, max_lead_time, settle_max_time, spread_min_hold, spread_to_chest_max,
                  crouch_min_hold, step_max_duration, stance_max_feet_height, swing_max_rise, raised_max_hold,
                  raise_lower_max_duration, chest_max_distance, crouch_min_drop, step_min_distance}))
+    return false;
+  if (step_min_duration < 0.0 || step_min_duration >= step_max_duration || raise_lower_min_duration < 0.0 ||
+      raise_lower_min_duration >= raise_lower_max_duration)
     return false;
   const bool heights_in_range =
       arms_down_height > -1.0f && arms_down_height < raised_min_height &&
@@ -326,6 +330,18 @@ void GestureRecogniser::State::sidestepStep(const Frame& now, std::vector<Gestur
         glm::length(then.features.ankles_ground[kRight] - from->features.ankles_ground[kRight]) <=
             kStepStartTolerance)
       start = then.time;
+  // When the feet first stood at the new place: sooner than a step can take, they jumped — the
+  // estimate switched between poses — and the place stepped from is forgotten.
+  double arrival = now.time;
+  for (const Frame& then : history)
+    if (then.time > start && then.time < arrival && inStance(then.features) &&
+        glm::length(then.features.ankles_ground[kLeft] - f.ankles_ground[kLeft]) <= kStepStartTolerance &&
+        glm::length(then.features.ankles_ground[kRight] - f.ankles_ground[kRight]) <= kStepStartTolerance)
+      arrival = then.time;
+  if (arrival - start < o.step_min_duration) {
+    s.stances_after = now.time;
+    return;
+  }
   out.push_back(make(best > 0.0f ? Move::kSidestepLeft : Move::kSidestepRight, start, now.time,
                      strength(std::abs(best), o.step_min_distance, o.step_full_distance)));
   s.stances_after = now.time;
@@ -375,7 +391,8 @@ void GestureRecogniser::State::raiseStep(const Frame& now, std::vector<Gesture>&
   const bool down = higherArm(f) <= o.arms_down_height;
   if (known(s.raised_since)) {
     if (down) {
-      if (now.time - s.raised_since <= o.raised_max_hold && now.time - s.start <= o.raise_lower_max_duration)
+      if (now.time - s.raised_since <= o.raised_max_hold && now.time - s.start <= o.raise_lower_max_duration &&
+          now.time - s.start >= o.raise_lower_min_duration)
         out.push_back(make(Move::kRaiseLowerArms, s.start, now.time,
                            strength(s.peak, o.raised_min_height, o.raised_full_height)));
       s.raised_since = kNever;

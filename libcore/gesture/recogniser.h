@@ -120,6 +120,9 @@ struct GestureOptions {
   float step_min_distance = 0.3f;        ///< The feet's midpoint moves sideways at least this far,
   float step_min_foot_distance = 0.15f;  ///< each foot at least this far the same way (not a lunge),
   double step_max_duration = 1.0;        ///< from the last stance at the old place within this long,
+  /// and no quicker than this to the first stance at the new place: feet that get there sooner
+  /// jumped (an estimate switching between poses), they did not step.
+  double step_min_duration = 0.25;
   float step_max_forward_ratio = 0.6f;   ///< forward or back at most this much per sideways,
   float step_max_turn_degrees = 30.0f;   ///< turning at most this much (a curve is not a step),
   float step_min_hips_share = 0.5f;      ///< the hips moving along by at least this share of it,
@@ -137,7 +140,8 @@ struct GestureOptions {
   float raised_min_height = 0.3f;         ///< both wrists above this: the arms are raised,
   float raised_min_lateral = -0.15f;      ///< each on its own side (a golf swing's cross over);
   double raised_max_hold = 1.0;           ///< then down (arms_down_height) within this long,
-  double raise_lower_max_duration = 2.0;  ///< the whole move, down to down, at most this long.
+  double raise_lower_max_duration = 2.0;  ///< the whole move, down to down, at most this long,
+  double raise_lower_min_duration = 0.3;  ///< and at least this long (quicker is an estimate's flicker).
   float raised_full_height = 0.7f;        ///< full confidence
 
   /// @brief Every threshold finite and in its range, lows below highs, every window positive.
