@@ -109,7 +109,7 @@ struct GestureOptions {
   float chest_full_distance = 0.25f;    ///< full confidence: both wrists this close
 
   // crouch
-  float crouch_max_hip_height = 0.55f;  ///< hips this low above the lower ankle,
+  float crouch_max_hip_height = 0.6f;  ///< hips this low above the lower ankle,
   float crouch_min_drop = 0.2f;         ///< and this much lower than when last standing,
   double crouch_min_hold = 0.35;        ///< for this long (a jump's run-up squat is shorter).
   float stand_min_hip_height = 0.85f;   ///< Standing: re-arms, and where a crouch starts.
