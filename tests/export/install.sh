@@ -9,7 +9,9 @@
 #   4. mocapsrc runs from the installed plugin on the installed data with MOCAP_DATA_DIR unset
 #      and the source tree hidden (a private mount namespace puts an empty directory over the
 #      source tree and the DESTDIR's data where the configured data directory is). Where
-#      unshare(1) cannot make namespaces, MOCAP_DATA_DIR points at the installed data instead.
+#      unshare(1) cannot make namespaces, MOCAP_DATA_DIR points at the installed data instead;
+#   5. the Python example (PyGObject) runs the whole chain on the installed plugin and data
+#      (the test tree, $MOCAP_TEST_TREE, for treefilter).
 #   install.sh EXAMPLE_SOURCE
 # The environment (tests/export/meson.build): MESON, MESON_BUILD_ROOT, MESON_SOURCE_ROOT,
 # MOCAP_PREFIX, MOCAP_LIBDIR, MOCAP_PLUGINDIR, MOCAP_INSTALLED_DATADIR, MOCAP_INCLUDEDIR.
@@ -104,4 +106,20 @@ else
 fi
 grep -q '^2 frames, 2 with a pose$' "$dest/play.txt" || fail "$(cat "$dest/play.txt")"
 echo "install: mocapsrc plays 13_29 from the installed plugin and data ($how)"
+
+# 5. The Python example on the installed plugin and data.
+python=""
+for candidate in python3 /usr/bin/python3; do
+  if "$candidate" -c 'import gi; gi.require_version("Gst", "1.0")' 2>/dev/null; then
+    python=$candidate
+    break
+  fi
+done
+[ -n "$python" ] || fail "no python3 with PyGObject (install python3-gi gir1.2-gstreamer-1.0)"
+MOCAP_DATA_DIR="$datadir" "$python" "$MESON_SOURCE_ROOT/examples/python/print-poses.py" \
+  --tree "$MOCAP_TEST_TREE" --frames 45 > "$dest/python.txt" 2>&1 ||
+  fail "the Python example does not run from the install: $(cat "$dest/python.txt")"
+grep -q '^end of stream: 45 frames, [1-9][0-9]* with a pose' "$dest/python.txt" ||
+  fail "the Python example saw no pose: $(tail -3 "$dest/python.txt")"
+echo "install: the Python example tracks from the installed plugin and data"
 [ -z "${KEEP_INSTALL:-}" ] || { trap - EXIT; echo "install: kept in $dest"; }

@@ -67,4 +67,4 @@ env.set('MOCAP_INCLUDEDIR', get_option('prefix') / get_option('includedir'))
 test('install', sh,
   args : [files('install.sh'), meson.project_source_root() / 'examples' / 'cpp' / 'print-poses.cpp'],
   env : env, suite : 'export', timeout : 300,
-  depends : [gstmocap, mocapmeta_lib])
+  depends : [gstmocap, mocapmeta_lib, test_tree])
