@@ -503,24 +503,27 @@ post_pose (GstTreeFilter * self, GstBuffer * buffer, const GstMocapPoseMeta * me
   gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));
 }
 
-/* body=auto: every track scores the frames where all of them have a pose by the distance of its
- * estimate; the pose of the best so far goes on the buffers. After kChooseSeconds of such
- * frames the best is kept, the others dropped, and a "body" message says which it is. */
+/* body=auto: every track scores the frames with a person by the distance of its estimate (a
+ * track with no pose there, the lost distance); the pose of the best so far goes on the
+ * buffers. After kChooseSeconds of such frames the best is kept, the others dropped, and a
+ * "body" message says which it is. */
 static void
 choose_body (GstTreeFilter * self, State & state, const GstVideoInfo * info)
 {
-  bool all = true;
+  bool any = false;
   for (const auto & track : state.tracks)
-    all = all && track->estimate.has_pose;
-  if (!all)
-    return;
+    any = any || track->estimate.has_pose;
+  if (!any)
+    return;                     /* nobody in view */
   if (state.choose_frames < 0) {
     const double fps = GST_VIDEO_INFO_FPS_N (info) > 0 && GST_VIDEO_INFO_FPS_D (info) > 0 ?
         (double) GST_VIDEO_INFO_FPS_N (info) / GST_VIDEO_INFO_FPS_D (info) : 30.0;
     state.choose_frames = std::max (1, (int) std::lround (kChooseSeconds * fps));
   }
+  /* a tree that finds no pose where another does scores as badly as a lost track */
   for (const auto & track : state.tracks) {
-    track->distance_sum += track->estimate.distance;
+    track->distance_sum += track->estimate.has_pose ? track->estimate.distance :
+        kFilterDefaults.lost_distance;
     track->scored++;
   }
   for (size_t i = 0; i < state.tracks.size (); i++)
