@@ -4,8 +4,8 @@
 #   1. every piece is where the configured paths say: the plugin, the metadata library, its
 #      headers and gstreamer-mocap-1.0.pc, and the data directory (models/ as it is);
 #   2. gst-inspect-1.0, pointed only at the installed plugin, finds mocap and its elements;
-#   3. pkg-config, given the installed .pc, builds the C++ example against the installed header
-#      and library, and the example runs;
+#   3. pkg-config, given the installed .pc, builds the C++ example (and the game) against the
+#      installed header and library, and the example runs;
 #   4. mocapsrc runs from the installed plugin on the installed data with MOCAP_DATA_DIR unset
 #      and the source tree hidden (a private mount namespace puts an empty directory over the
 #      source tree and the DESTDIR's data where the configured data directory is). Where
@@ -77,6 +77,14 @@ esac
 ${CXX:-c++} -std=c++17 -Wall -Werror "$example_source" -o "$dest/mocap-print-poses" $flags ||
   fail "the example does not build against the installed header"
 echo "install: the example builds with pkg-config gstreamer-mocap-1.0"
+# ... and so does the game, with OpenCV for its drawing.
+game_flags=$(PKG_CONFIG_PATH="$dest/pkgconfig" pkg-config --cflags --libs gstreamer-mocap-1.0 \
+  opencv4) || fail "pkg-config does not take gstreamer-mocap-1.0.pc with opencv4"
+game="$MESON_SOURCE_ROOT/examples/game"
+# shellcheck disable=SC2086
+${CXX:-c++} -std=c++17 -Wall -Werror "$game/mocap-game.cpp" "$game/game.cc" "$game/stage.cc" \
+  -o "$dest/mocap-game" $game_flags || fail "the game does not build against the installed header"
+echo "install: the game builds with pkg-config gstreamer-mocap-1.0 opencv4"
 
 # 4. mocapsrc from the installed plugin and data, the source tree out of sight.
 play="mocapsrc num-buffers=2 ! video/x-raw,width=160,height=120 ! appsink name=sink"
