@@ -65,6 +65,7 @@
 
 #include "gesture/recogniser.h"
 #include "gst/mocap/mocapmeta.h"
+#include "posesample.h"
 
 GST_DEBUG_CATEGORY_STATIC (gst_gesture_debug);
 #define GST_CAT_DEFAULT gst_gesture_debug
@@ -107,19 +108,6 @@ GstClockTime
 to_clock_time (double seconds)
 {
   return seconds <= 0.0 ? 0 : (GstClockTime) std::llround (seconds * GST_SECOND);
-}
-
-mocap::PoseState
-pose_state (GstMocapTrackingState state)
-{
-  switch (state) {
-    case GST_MOCAP_TRACKING_TRACKING:
-      return mocap::PoseState::kTracking;
-    case GST_MOCAP_TRACKING_LOST:
-      return mocap::PoseState::kLost;
-    default:
-      return mocap::PoseState::kInitialising;
-  }
 }
 
 }  // namespace
@@ -331,14 +319,8 @@ gst_gesture_transform_ip (GstBaseTransform * trans, GstBuffer * buffer)
     return missing_pose (self, truth, buffer);
 
   const GstClockTime time = buffer_time (self, state, buffer);
-  mocap::PoseSample sample;
-  sample.time = (double) time / GST_SECOND;
-  sample.state = pose_state (pose->state);
-  sample.confidence = pose->confidence;
-  for (int j = 0; j < GST_MOCAP_N_JOINTS; j++)
-    sample.joints[j] = glm::vec3 (pose->joints_3d[j][0], pose->joints_3d[j][1],
-        pose->joints_3d[j][2]);
-  const std::vector<mocap::Gesture> found = state.recogniser.update (sample);
+  const std::vector<mocap::Gesture> found =
+      state.recogniser.update (mocap::gst::poseSample (*pose, (double) time / GST_SECOND));
 
   /* One gesture meta a buffer: an earlier gesture element's gives way to ours. */
   GstMocapGestureMeta *previous = gst_buffer_get_mocap_gesture_meta (buffer);

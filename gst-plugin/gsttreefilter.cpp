@@ -606,9 +606,10 @@ gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
   const bool ready = pyramid->state == GST_MOCAP_SILHOUETTE_READY;
   if (ready)
     observation = make_observation (pyramid, silhouette);
+  const mocap::FilterOptions options = filter_options (settings, &filter->in_info);
   try {
     for (const auto & track : state->tracks) {
-      track->filter->setOptions (filter_options (settings, &filter->in_info));
+      track->filter->setOptions (options);
       track->estimate = ready ? track->filter->step (observation, &track->hidden) :
           mocap::Estimate ();
       if (track->estimate.has_pose && settings.dynamics == GST_TREE_FILTER_DYNAMICS_DM2)

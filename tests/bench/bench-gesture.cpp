@@ -24,6 +24,7 @@
 
 #include "gst/mocap/mocapmeta.h"
 #include "plugin.h"
+#include "posesample.h"
 
 #include "gesture/evaluation.h"
 #include "gesture/test_clips.h"
@@ -58,37 +59,11 @@ struct ClipRun {
   std::string verdict;
 };
 
-mocap::PoseState
-pose_state (GstMocapTrackingState state)
-{
-  switch (state) {
-    case GST_MOCAP_TRACKING_TRACKING:
-      return mocap::PoseState::kTracking;
-    case GST_MOCAP_TRACKING_LOST:
-      return mocap::PoseState::kLost;
-    default:
-      return mocap::PoseState::kInitialising;
-  }
-}
-
 /* Clip time (s) of a buffer time: the clip starts after the lead-in. */
 double
 clip_time (guint64 t)
 {
   return (double) t / GST_SECOND - kLeadIn;
-}
-
-PoseSample
-pose_sample (const GstMocapPoseMeta * meta, GstClockTime pts)
-{
-  PoseSample s;
-  s.time = clip_time (pts);
-  s.state = pose_state (meta->state);
-  s.confidence = meta->confidence;
-  for (int j = 0; j < GST_MOCAP_N_JOINTS; j++)
-    s.joints[j] = glm::vec3 (meta->joints_3d[j][0], meta->joints_3d[j][1],
-        meta->joints_3d[j][2]);
-  return s;
 }
 
 /* Both poses of every buffer that reaches the sink, as the gesture elements read them. */
@@ -100,8 +75,9 @@ on_buffer (GstPad *, GstPadProbeInfo * info, gpointer data)
   const GstMocapPoseMeta *truth = gst_buffer_get_mocap_pose_meta (buffer, TRUE);
   const GstMocapPoseMeta *estimate = gst_buffer_get_mocap_pose_meta (buffer, FALSE);
   if (truth && estimate) {
-    run->truth_poses.push_back (pose_sample (truth, GST_BUFFER_PTS (buffer)));
-    run->estimate_poses.push_back (pose_sample (estimate, GST_BUFFER_PTS (buffer)));
+    const double t = clip_time (GST_BUFFER_PTS (buffer));
+    run->truth_poses.push_back (mocap::gst::poseSample (*truth, t));
+    run->estimate_poses.push_back (mocap::gst::poseSample (*estimate, t));
   }
   return GST_PAD_PROBE_OK;
 }

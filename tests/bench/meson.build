@@ -15,6 +15,7 @@ bench_tracking = executable('bench-tracking', 'bench-tracking.cpp',
 
 # The moves recognised in the tracker's estimates and in the truth, scored as gesture_eval does.
 bench_gesture = executable('bench-gesture', 'bench-gesture.cpp',
+  include_directories : include_directories('../../gst-plugin'),  # posesample.h
   dependencies : [gst_dep, mocapmeta_dep, libcore_dep],
   cpp_args : ['-DMOCAP_BUILD_PLUGIN_DIR="@0@"'.format(meson.project_build_root() / 'gst-plugin')],
   install : false)

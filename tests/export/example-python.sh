@@ -9,19 +9,7 @@ example=$1
 motion=$2
 tree=${3:+--tree=$3}
 
-# Debian's python3-gi is for Debian's python3; a python3 earlier in PATH may not have it.
-python=""
-for candidate in python3 /usr/bin/python3; do
-  if "$candidate" -c 'import gi; gi.require_version("Gst", "1.0")' 2>/dev/null; then
-    python=$candidate
-    break
-  fi
-done
-if [ -z "$python" ]; then
-  echo "no python3 with PyGObject and GStreamer's introspection data:" \
-    "install python3-gi gir1.2-gstreamer-1.0 (./scripts/install-deps.sh does)" >&2
-  exit 1
-fi
+. "$(dirname "$0")/gi-python.sh"
 
 # shellcheck disable=SC2086
 out=$("$python" "$example" --motion "$motion" $tree --joints Head,RightHand \

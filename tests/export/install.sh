@@ -116,14 +116,7 @@ grep -q '^2 frames, 2 with a pose$' "$dest/play.txt" || fail "$(cat "$dest/play.
 echo "install: mocapsrc plays 13_29 from the installed plugin and data ($how)"
 
 # 5. The Python example on the installed plugin and data.
-python=""
-for candidate in python3 /usr/bin/python3; do
-  if "$candidate" -c 'import gi; gi.require_version("Gst", "1.0")' 2>/dev/null; then
-    python=$candidate
-    break
-  fi
-done
-[ -n "$python" ] || fail "no python3 with PyGObject (install python3-gi gir1.2-gstreamer-1.0)"
+. "$(dirname "$0")/gi-python.sh"
 MOCAP_DATA_DIR="$datadir" "$python" "$MESON_SOURCE_ROOT/examples/python/print-poses.py" \
   --tree "$MOCAP_TEST_TREE" --frames 45 > "$dest/python.txt" 2>&1 ||
   fail "the Python example does not run from the install: $(cat "$dest/python.txt")"
