@@ -548,6 +548,8 @@ gst_bg_subtract_class_init (GstBgSubtractClass * klass)
       "Finds the person in front of a static background by chromaticity and brightness and "
       "attaches the silhouette mask as metadata",
       "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 mocapsrc ! bgsubtract output=tint ! videoconvert ! autovideosink");
 
   GstCaps *caps = gst_caps_from_string (MOCAP_VIDEO_CAPS);
   gst_element_class_add_pad_template (element_class,

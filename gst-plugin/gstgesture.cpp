@@ -408,6 +408,8 @@ gst_gesture_class_init (GstGestureClass * klass)
       "Recognises the game's moves (transfigure, crouch, sidestep-left/right, swing-right-arm, "
       "raise-lower-arms) in the pose stream; posts a \"gesture\" message for each and attaches "
       "a gesture meta to every buffer", "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 -m mocapsrc ! bgsubtract ! silpyramid ! treefilter ! gesture ! fakesink");
   gst_element_class_add_static_pad_template (element_class, &sink_template);
   gst_element_class_add_static_pad_template (element_class, &src_template);
 

@@ -773,6 +773,8 @@ gst_mocap_src_class_init (GstMocapSrcClass * klass)
       "Synthetic motion-capture source", "Source/Video",
       "Renders a 3D body model performing a motion-capture clip over a background, with the "
       "ground-truth pose attached to every frame", "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 mocapsrc num-buffers=300 ! videoconvert ! autovideosink");
   gst_element_class_add_static_pad_template (element_class, &src_template);
 
   basesrc_class->start = GST_DEBUG_FUNCPTR (gst_mocap_src_start);

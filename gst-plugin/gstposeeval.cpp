@@ -361,6 +361,8 @@ gst_pose_eval_class_init (GstPoseEvalClass * klass)
       "joint errors, PCK, fail/error/success) as a \"poseeval\" element message at the end of "
       "the stream",
       "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 -m mocapsrc num-buffers=120 ! bgsubtract ! silpyramid ! treefilter ! poseeval ! fakesink");
   gst_element_class_add_static_pad_template (element_class, &sink_template);
   gst_element_class_add_static_pad_template (element_class, &src_template);
 

@@ -1003,6 +1003,8 @@ gst_pose_file_sink_class_init (GstPoseFileSinkClass * klass)
       "Pose file sink", "Sink/File",
       "Writes the 3D pose of every frame to a file: NDJSON (every field of the pose meta) or "
       "a BVH motion clip for animation tools", "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 -e mocapsrc num-buffers=120 ! bgsubtract ! silpyramid ! treefilter ! posefilesink location=poses.ndjson");
   gst_element_class_add_static_pad_template (element_class, &sink_template);
 
   basesink_class->start = GST_DEBUG_FUNCPTR (gst_pose_file_sink_start);

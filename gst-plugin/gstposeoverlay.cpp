@@ -629,6 +629,8 @@ gst_pose_overlay_class_init (GstPoseOverlayClass * klass)
       "Draws the estimated 3D body model (rendered with OSMesa), the skeleton or the silhouette "
       "match over the frame, with the tracking state and the last gesture",
       "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 mocapsrc ! bgsubtract ! silpyramid ! treefilter ! poseoverlay ! videoconvert ! autovideosink");
 
   GstCaps *caps = gst_caps_from_string (POSE_OVERLAY_CAPS);
   gst_element_class_add_pad_template (element_class,

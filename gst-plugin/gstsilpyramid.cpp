@@ -509,6 +509,8 @@ gst_sil_pyramid_class_init (GstSilPyramidClass * klass)
       "Computes per pyramid level the silhouette's distance transforms, shape skeleton and "
       "the weight map of the XOR, wXOR or nwXOR silhouette distance, as metadata",
       "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 mocapsrc ! bgsubtract ! silpyramid output=weight ! videoconvert ! autovideosink");
 
   GstCaps *caps = gst_caps_from_string (MOCAP_VIDEO_CAPS);
   gst_element_class_add_pad_template (element_class,

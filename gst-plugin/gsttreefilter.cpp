@@ -718,6 +718,8 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
       "filtering over a hierarchy of model silhouettes, and attaches it as metadata (with "
       "post-messages, also a \"pose\" element message every frame)",
       "gst-mocap developers");
+  gst_element_class_add_static_metadata (element_class, "example",
+      "gst-launch-1.0 -m mocapsrc ! bgsubtract ! silpyramid ! treefilter ! fakesink");
   GstCaps *caps = gst_caps_from_string ("video/x-raw");
   gst_element_class_add_pad_template (element_class,
       gst_pad_template_new ("sink", GST_PAD_SINK, GST_PAD_ALWAYS, caps));
