@@ -21,6 +21,13 @@
  * pixels of the background's hue above that ratio are shadows and stay background. A change of
  * brightness of the whole image (a cloud, auto exposure) is divided out first.
  *
+ * Colour cannot find a person where they have the background's colour: a bald head over a beige
+ * path. There the texture test looks at the brightness gradients instead: a shadow or a change
+ * of light scales the background's gradients, a person hides them and brings edges of their own.
+ * A pixel whose gradients differ from the background's (scaled by its brightness ratio) by more
+ * than #GstBgSubtract:texture-threshold times the noise joins the silhouette when it is part of
+ * a blob of colour foreground; on its own it never makes one.
+ *
  * The background is learnt from the first #GstBgSubtract:learn-frames frames with a per-pixel
  * median, so people who walk through them are not learnt; or it is taken from an image of the
  * empty scene (#GstBgSubtract:background-location). Afterwards background pixels are blended
@@ -50,6 +57,7 @@
 
 #include "gstbgsubtract.h"
 
+#include <cmath>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -82,6 +90,7 @@ enum {
   PROP_0,
   PROP_THRESHOLD,
   PROP_SHADOW_MIN,
+  PROP_TEXTURE_THRESHOLD,
   PROP_LEARN_FRAMES,
   PROP_ADAPT_RATE,
   PROP_COMPENSATE_GAIN,
@@ -178,6 +187,9 @@ gst_bg_subtract_set_property (GObject * object, guint prop_id, const GValue * va
     case PROP_SHADOW_MIN:
       s.background.shadow_min = g_value_get_double (value);
       break;
+    case PROP_TEXTURE_THRESHOLD:
+      s.background.texture_threshold = g_value_get_double (value);
+      break;
     case PROP_LEARN_FRAMES:
       s.background.learn_frames = (int) g_value_get_uint (value);
       break;
@@ -220,6 +232,9 @@ gst_bg_subtract_get_property (GObject * object, guint prop_id, GValue * value,
       break;
     case PROP_SHADOW_MIN:
       g_value_set_double (value, s.background.shadow_min);
+      break;
+    case PROP_TEXTURE_THRESHOLD:
+      g_value_set_double (value, s.background.texture_threshold);
       break;
     case PROP_LEARN_FRAMES:
       g_value_set_uint (value, (guint) s.background.learn_frames);
@@ -423,7 +438,10 @@ gst_bg_subtract_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
   mocap::SilhouetteSummary summary;
   if (was_learned) {
     model.classify (state->bgr, state->classes);
-    summary = mocap::extractSilhouette (state->classes, settings.cleanup, mask);
+    /* the texture's reach is in pixels of the paper's 320-wide working resolution */
+    mocap::MaskCleanupOptions cleanup = settings.cleanup;
+    cleanup.texture_reach = (int) std::lround (kCleanupDefaults.texture_reach * size.width / 320.0);
+    summary = mocap::extractSilhouette (state->classes, cleanup, mask);
     /* Adapt only where the cleaned silhouette is background too, so that a person whose clothes
      * the classifier missed in places is not blended into the background there. */
     state->classes.setTo ((int) mocap::PixelClass::kForeground, mask);
@@ -502,6 +520,13 @@ gst_bg_subtract_class_init (GstBgSubtractClass * klass)
           "Lowest brightness ratio (pixel / background) a shadow can have: darker pixels of "
           "the background's hue are foreground; 0 makes every darkening a shadow", 0.0, 1.0,
           kBackgroundDefaults.shadow_min, playing));
+  g_object_class_install_property (gobject_class, PROP_TEXTURE_THRESHOLD,
+      g_param_spec_double ("texture-threshold", "Texture threshold",
+          "How many times the noise the brightness gradients must differ from the background's "
+          "(scaled by the pixel's brightness, so shadows pass) for a pixel of the background's "
+          "colour to join the person's silhouette it touches (a bald head over a path of the "
+          "same colour); 0: colour only", 0.0, 1000.0, kBackgroundDefaults.texture_threshold,
+          playing));
   g_object_class_install_property (gobject_class, PROP_LEARN_FRAMES,
       g_param_spec_uint ("learn-frames", "Learning frames",
           "Frames the background is learnt from (a per-pixel median; 230 kB each at 320x240)",

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
+
 namespace mocap {
 
 namespace {
@@ -27,16 +29,36 @@ float medianAbsDeviation(const float* v, int n, float med, float* scratch) {
   return median(scratch, n);
 }
 
+// dst = 1 where at least `k` of the 3×3 pixels around (replicated at the border) are 1; src
+// and dst are CV_8U planes of 0 and 1. By hand: OpenCV's filters hand each call of this size to
+// a thread pool, and waking it costs more than the work.
+void countAtLeast3x3(const cv::Mat& src, int k, cv::Mat& padded, std::vector<std::uint8_t>& column,
+                     cv::Mat& dst) {
+  const int w = src.cols, h = src.rows;
+  cv::copyMakeBorder(src, padded, 1, 1, 1, 1, cv::BORDER_REPLICATE);
+  column.resize(static_cast<size_t>(w) + 2);
+  dst.create(src.size(), CV_8U);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* __restrict a = padded.ptr<std::uint8_t>(y);
+    const std::uint8_t* __restrict b = padded.ptr<std::uint8_t>(y + 1);
+    const std::uint8_t* __restrict c = padded.ptr<std::uint8_t>(y + 2);
+    std::uint8_t* __restrict col = column.data();
+    for (int x = 0; x < w + 2; ++x) col[x] = static_cast<std::uint8_t>(a[x] + b[x] + c[x]);
+    std::uint8_t* __restrict out = dst.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) out[x] = (col[x] + col[x + 1] + col[x + 2]) >= k;
+  }
+}
+
 }  // namespace
 
 bool BackgroundOptions::Check() const {
   return learn_frames >= 1 && learn_frames <= 1000 && threshold > 0.0 && shadow_min >= 0.0 &&
          shadow_min <= 1.0 && adapt_rate >= 0.0 && adapt_rate <= 1.0 && sensor_noise > 0.0 &&
-         min_chroma_sigma > 0.0;
+         min_chroma_sigma > 0.0 && texture_threshold >= 0.0;
 }
 
 void BackgroundModel::Planes::resize(size_t n) {
-  for (std::vector<float>* v : {&r, &g, &s, &var_r, &var_g, &var_s}) v->assign(n, 0.0f);
+  for (std::vector<float>* v : {&r, &g, &s, &var_r, &var_g, &var_s, &var_n}) v->assign(n, 0.0f);
 }
 
 BackgroundModel::BackgroundModel(cv::Size size, const BackgroundOptions& options)
@@ -55,15 +77,20 @@ void BackgroundModel::reset() {
   learning_.clear();
   learned_ = false;
   gain_ = 1.0;
+  bg_grad_age_ = 0;
 }
 
 float BackgroundModel::chromaFloor() const {
   return static_cast<float>(options_.min_chroma_sigma * options_.min_chroma_sigma);
 }
 
+float BackgroundModel::sensorFloor() const {
+  return static_cast<float>(3.0 * options_.sensor_noise * options_.sensor_noise);
+}
+
 float BackgroundModel::brightnessFloor(float mean_s) const {
   const float flicker = kBrightnessFlicker * mean_s;
-  return static_cast<float>(3.0 * options_.sensor_noise * options_.sensor_noise) + flicker * flicker;
+  return sensorFloor() + flicker * flicker;
 }
 
 void BackgroundModel::setPixel(size_t i, float r, float g, float s, float var_r, float var_g,
@@ -75,6 +102,7 @@ void BackgroundModel::setPixel(size_t i, float r, float g, float s, float var_r,
   model_.var_r[i] = std::max(var_r, chroma_floor);
   model_.var_g[i] = std::max(var_g, chroma_floor);
   model_.var_s[i] = std::max(var_s, brightnessFloor(s));
+  model_.var_n[i] = std::max(var_s, sensorFloor());
 }
 
 void BackgroundModel::addLearningFrame(const cv::Mat& bgr) {
@@ -140,6 +168,7 @@ void BackgroundModel::estimateFromLearningSet() {
   learning_.clear();
   learning_.shrink_to_fit();
   learned_ = true;
+  bg_grad_age_ = 0;
 }
 
 void BackgroundModel::learnFromImage(const cv::Mat& bgr) {
@@ -156,6 +185,7 @@ void BackgroundModel::learnFromImage(const cv::Mat& bgr) {
     }
   }
   learned_ = true;
+  bg_grad_age_ = 0;
 }
 
 double BackgroundModel::estimateGain(const cv::Mat& bgr) const {
@@ -236,6 +266,135 @@ void BackgroundModel::classify(const cv::Mat& bgr, cv::Mat& classes) {
       out[x] = static_cast<std::uint8_t>(2 * foreground + (far & (foreground ^ 1)));
     }
   }
+  if (options_.texture_threshold > 0.0) markTexture(classes);
+}
+
+void BackgroundModel::markTexture(cv::Mat& classes) {
+  // Where the pixel is the background seen through a shadow, or in other light, its brightness
+  // is ratio · background's, and so is its gradient (ratio varying slowly): the mismatch
+  // e = ∇S − ratio·∇S_bg is noise. A person hides the background's gradient and has their own.
+  // Sobel's kernel / 8 is a unit gradient; the noise variance of each component is then
+  // (12 / 64) · var(S), with var(S) the model's brightness variance without the flicker floor:
+  // flicker brightens or darkens a whole neighbourhood and so makes no gradient.
+  // What comes from the model (its gradients, 1 / S_bg, the noise) follows the slow adaptation:
+  // it is refreshed every kAdaptRowStride frames, when adapt() has been over every row once.
+  const int w = size_.width, h = size_.height;
+  constexpr float kGradientNoise = 2.0f * 12.0f / 64.0f;
+  if (bg_grad_age_ <= 0 || texture_model_[0].size() != size_) {
+    const cv::Mat bg_s(size_, CV_32F, model_.s.data());
+    cv::Sobel(bg_s, texture_model_[0], CV_32F, 1, 0, 3, 0.125, 0.0, cv::BORDER_REPLICATE);
+    cv::Sobel(bg_s, texture_model_[1], CV_32F, 0, 1, 3, 0.125, 0.0, cv::BORDER_REPLICATE);
+    texture_model_[2].create(size_, CV_32F);
+    texture_model_[3].create(size_, CV_32F);
+    for (int y = 0; y < h; ++y) {
+      const size_t at = static_cast<size_t>(y) * w;
+      float* inv_s = texture_model_[2].ptr<float>(y);
+      float* inv_noise = texture_model_[3].ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        inv_s[x] = 1.0f / std::max(model_.s[at + x], 1.0f);
+        inv_noise[x] = 1.0f / (kGradientNoise * model_.var_n[at + x]);
+      }
+    }
+    bg_grad_age_ = kAdaptRowStride;
+  }
+  --bg_grad_age_;
+
+  // changed_ = 1 where the pixel is colour foreground or its score passes the threshold. The
+  // score is only worth computing near colour foreground, since texture only ever extends it:
+  // in tiles of kTile² pixels holding a few foreground pixels (not a speck of noise), and in
+  // their neighbours (a tile is wider than the silhouette's texture_reach at 320×240).
+  constexpr auto kForeground = static_cast<std::uint8_t>(PixelClass::kForeground);
+  constexpr auto kTexture = static_cast<std::uint8_t>(PixelClass::kTexture);
+  constexpr int kTile = 16, kTileMinForeground = 6;
+  const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
+  changed_.create(size_, CV_8U);
+  tile_count_.assign(static_cast<size_t>(tiles_x) * tiles_y, 0);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* __restrict cls = classes.ptr<std::uint8_t>(y);
+    std::uint8_t* __restrict out = changed_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) out[x] = cls[x] == kForeground;
+    int* count = &tile_count_[static_cast<size_t>(y / kTile) * tiles_x];
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      const int x1 = std::min(w, (tx + 1) * kTile);
+      int n = 0;
+      for (int x = tx * kTile; x < x1; ++x) n += out[x];
+      count[tx] += n;
+    }
+  }
+  tile_active_.assign(tile_count_.size(), 0);
+  for (int ty = 0; ty < tiles_y; ++ty)
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      if (tile_count_[static_cast<size_t>(ty) * tiles_x + tx] < kTileMinForeground) continue;
+      for (int v = std::max(ty - 1, 0); v <= std::min(ty + 1, tiles_y - 1); ++v)
+        for (int u = std::max(tx - 1, 0); u <= std::min(tx + 1, tiles_x - 1); ++u)
+          tile_active_[static_cast<size_t>(v) * tiles_x + u] = 1;
+    }
+
+  const float threshold = static_cast<float>(options_.texture_threshold * gain_ * gain_);
+  padded_s_.create(h + 2, w + 2, CV_32F);
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    const std::uint8_t* active = &tile_active_[static_cast<size_t>(ty) * tiles_x];
+    if (std::find(active, active + tiles_x, 1) == active + tiles_x) continue;
+    const int y0 = ty * kTile, y1 = std::min(h, y0 + kTile);
+    // The band's brightness R + G + B, a row above and below it, with a replicated border, so
+    // that the Sobel loop has no special cases (and vectorises).
+    for (int y = std::max(y0 - 1, 0); y <= std::min(y1, h - 1); ++y) {
+      const std::uint8_t* __restrict pb = planes_[0].ptr<std::uint8_t>(y);
+      const std::uint8_t* __restrict pg = planes_[1].ptr<std::uint8_t>(y);
+      const std::uint8_t* __restrict pr = planes_[2].ptr<std::uint8_t>(y);
+      float* __restrict out = padded_s_.ptr<float>(y + 1);
+      for (int x = 0; x < w; ++x) out[x + 1] = static_cast<float>(pb[x] + pg[x] + pr[x]);
+      out[0] = out[1];
+      out[w + 1] = out[w];
+    }
+    if (y0 == 0) padded_s_.row(1).copyTo(padded_s_.row(0));
+    if (y1 == h) padded_s_.row(h).copyTo(padded_s_.row(h + 1));
+    for (int tx = 0; tx < tiles_x;) {
+      if (!active[tx]) {
+        ++tx;
+        continue;
+      }
+      int run_end = tx;
+      while (run_end < tiles_x && active[run_end]) ++run_end;
+      const int x0 = tx * kTile, x1 = std::min(w, run_end * kTile);
+      tx = run_end;
+      for (int y = y0; y < y1; ++y) {
+        const float* __restrict up = padded_s_.ptr<float>(y) + 1;
+        const float* __restrict s = padded_s_.ptr<float>(y + 1) + 1;
+        const float* __restrict down = padded_s_.ptr<float>(y + 2) + 1;
+        const float* __restrict bx = texture_model_[0].ptr<float>(y);
+        const float* __restrict by = texture_model_[1].ptr<float>(y);
+        const float* __restrict inv_s = texture_model_[2].ptr<float>(y);
+        const float* __restrict inv_noise = texture_model_[3].ptr<float>(y);
+        std::uint8_t* __restrict out = changed_.ptr<std::uint8_t>(y);
+        for (int x = x0; x < x1; ++x) {
+          const float fx = 0.125f * ((up[x + 1] + 2.0f * s[x + 1] + down[x + 1]) -
+                                     (up[x - 1] + 2.0f * s[x - 1] + down[x - 1]));
+          const float fy = 0.125f * ((down[x - 1] + 2.0f * down[x] + down[x + 1]) -
+                                     (up[x - 1] + 2.0f * up[x] + up[x + 1]));
+          const float ratio = std::min(s[x] * inv_s[x], 4.0f);
+          const float ex = fx - ratio * bx[x];
+          const float ey = fy - ratio * by[x];
+          out[x] |= (ex * ex + ey * ey) * inv_noise[x] > threshold;
+        }
+      }
+    }
+  }
+  // A pixel's score is evidence for a change within a pixel of it (Sobel's reach), not at the
+  // pixel itself: an outline scores on both its sides. And over gravel a pixel whose grain is
+  // flat by chance scores nothing. So the evidence is first voted on (a 3×3 majority: fills such
+  // gaps, drops scattered pixels, e.g. compression artefacts), then eroded by Sobel's reach
+  // against pixels with no evidence: the outline's outer side goes, the inside stays.
+  countAtLeast3x3(changed_, 5, padded_changed_, column_, voted_);
+  countAtLeast3x3(voted_, 9, padded_changed_, column_, changed_);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* __restrict inside = changed_.ptr<std::uint8_t>(y);
+    std::uint8_t* __restrict out = classes.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      const bool texture = inside[x] & (out[x] != kForeground);
+      out[x] = texture ? kTexture : out[x];
+    }
+  }
 }
 
 void BackgroundModel::adapt(const cv::Mat& bgr, const cv::Mat& classes) {
@@ -246,6 +405,7 @@ void BackgroundModel::adapt(const cv::Mat& bgr, const cv::Mat& classes) {
   const float rate =
       static_cast<float>(1.0 - std::pow(1.0 - options_.adapt_rate, kAdaptRowStride));
   const float chroma_floor = chromaFloor();
+  const float sensor_floor = sensorFloor();
   const float inv_gain = static_cast<float>(1.0 / gain_);
   adapt_phase_ = (adapt_phase_ + 1) % kAdaptRowStride;
   for (int y = adapt_phase_; y < size_.height; y += kAdaptRowStride) {
@@ -267,6 +427,7 @@ void BackgroundModel::adapt(const cv::Mat& bgr, const cv::Mat& classes) {
       model_.var_g[i] = std::max(model_.var_g[i] + rate * (dg * dg - model_.var_g[i]), chroma_floor);
       model_.var_s[i] = std::max(model_.var_s[i] + rate * (ds * ds - model_.var_s[i]),
                                  brightnessFloor(model_.s[i]));
+      model_.var_n[i] = std::max(model_.var_n[i] + rate * (ds * ds - model_.var_n[i]), sensor_floor);
     }
   }
 }

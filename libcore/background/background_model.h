@@ -29,12 +29,25 @@ struct BackgroundOptions {
   /// Divide out a brightness change of the whole image (a cloud, auto exposure) before the
   /// brightness test, so it is not taken for foreground.
   bool compensate_gain = true;
+  /// Texture test: a pixel that passes the colour tests is still changed when the gradient of
+  /// its brightness differs from the background's (scaled by the pixel's brightness ratio) by
+  /// more than this many times the noise's variance, and so do most of its 3×3 neighbours: a
+  /// person of the background's colour (a bald head over a beige path) hides its texture and
+  /// brings edges of its own. Such pixels are kTexture, which the silhouette keeps only where
+  /// they join colour foreground (extractSilhouette). 0: no test.
+  double texture_threshold = 12.0;
 
   bool Check() const;
 };
 
 /// What a pixel is, for BackgroundModel::classify.
-enum class PixelClass : std::uint8_t { kBackground = 0, kShadow = 1, kForeground = 2 };
+/// kTexture: the background's colour but not its texture (BackgroundOptions::texture_threshold).
+enum class PixelClass : std::uint8_t {
+  kBackground = 0,
+  kShadow = 1,
+  kForeground = 2,
+  kTexture = 3
+};
 
 /// A Gaussian per pixel over chromaticity (r, g) = (R, G) / (R + G + B) and over brightness
 /// S = R + G + B. A pixel is foreground when
@@ -42,6 +55,9 @@ enum class PixelClass : std::uint8_t { kBackground = 0, kShadow = 1, kForeground
 ///   - it is brighter than the background by more than `threshold` standard deviations, or
 ///   - it has the background's hue but is darker than `shadow_min` times its brightness;
 /// it is a shadow when it has the background's hue and is darker, but not that dark.
+/// A pixel that is not foreground by colour is kTexture when its gradient differs from what the
+/// background's gradient, scaled by the pixel's brightness ratio, predicts: a shadow scales the
+/// background's texture (and so passes), a person hides it.
 /// Chromaticity alone (the paper) misses a person in clothes of the background's hue; the
 /// brightness terms catch them while keeping cast shadows out of the silhouette.
 class BackgroundModel {
@@ -82,6 +98,7 @@ class BackgroundModel {
   struct Planes {
     std::vector<float> r, g, s;              // means
     std::vector<float> var_r, var_g, var_s;  // variances
+    std::vector<float> var_n;  // brightness variance floored by the sensor noise alone
     void resize(size_t n);
   };
 
@@ -89,6 +106,7 @@ class BackgroundModel {
   void setPixel(size_t i, float r, float g, float s, float var_r, float var_g, float var_s);
   double estimateGain(const cv::Mat& bgr) const;
   float chromaFloor() const;
+  float sensorFloor() const;
   float brightnessFloor(float mean_s) const;
 
   cv::Size size_;
@@ -98,7 +116,19 @@ class BackgroundModel {
   bool learned_ = false;
   double gain_ = 1.0;
   int adapt_phase_ = 0;
+  void markTexture(cv::Mat& classes);
+
   cv::Mat planes_[3];  // the frame being classified, split into B, G, R
+  // markTexture's: the background's brightness gradient (x, y), 1 / its brightness and 1 / the
+  // gradient's noise variance; how many more frames it may use them; the frame's brightness
+  // with a border; the pixels changed by texture or colour.
+  cv::Mat texture_model_[4];
+  int bg_grad_age_ = 0;
+  cv::Mat padded_s_;
+  cv::Mat changed_, voted_, padded_changed_;
+  std::vector<std::uint8_t> column_;
+  std::vector<int> tile_count_;            // colour foreground pixels a tile
+  std::vector<std::uint8_t> tile_active_;  // tiles where the texture score is computed
 };
 
 }  // namespace mocap

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "background/silhouette_mask.h"
 #include "check_main.h"
 
 using namespace mocap;
@@ -114,6 +115,87 @@ START_TEST(test_chromaticity_alone_misses_same_hue_clothes) {
   cv::Mat classes;
   model.classify(withNoise(scene, rng), classes);
   ck_assert(fraction(classes, dark, PixelClass::kForeground) < 0.2);
+}
+END_TEST
+
+// A beige gravel path: grain a pixel or two across (as a lens renders it), σ = 8 levels: the
+// path behind the head in mocapsrc's street has a median |∇S| of 35 levels a pixel, this ~30.
+cv::Mat makeGravel() {
+  cv::Mat grain(kSize, CV_32F);
+  cv::RNG rng(11);
+  rng.fill(grain, cv::RNG::NORMAL, 0, 1);
+  cv::GaussianBlur(grain, grain, cv::Size(0, 0), 0.8);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(grain, mean, sd);
+  grain *= 8.0 / sd[0];
+  cv::Mat bg(kSize, CV_8UC3);
+  for (int y = 0; y < kSize.height; ++y)
+    for (int x = 0; x < kSize.width; ++x) {
+      const float t = grain.at<float>(y, x);
+      bg.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(122 + t),
+                                         cv::saturate_cast<uchar>(150 + t),
+                                         cv::saturate_cast<uchar>(180 + t));
+    }
+  return bg;
+}
+
+// A bald head of exactly the path's colour, above a red shirt: colour cannot see it, but it hides
+// the path's grain. Shaded like a sphere (brighter in the middle), as a rendered head is.
+cv::Mat sceneWithCamouflagedHead(const cv::Mat& bg, const cv::Rect& shirt, const cv::Rect& head,
+                                 const cv::Rect& patch) {
+  cv::Mat scene = bg.clone();
+  scene(shirt).setTo(cv::Scalar(40, 40, 200));
+  for (const cv::Rect& r : {head, patch})
+    for (int y = r.y; y < r.br().y; ++y)
+      for (int x = r.x; x < r.br().x; ++x) {
+        const double u = (x - r.x - r.width / 2.0) / r.width, v = (y - r.y - r.height / 2.0) / r.height;
+        const double shade = 1.04 - 0.16 * (u * u + v * v);
+        scene.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(122 * shade),
+                                              cv::saturate_cast<uchar>(150 * shade),
+                                              cv::saturate_cast<uchar>(180 * shade));
+      }
+  return scene;
+}
+
+double maskFraction(const cv::Mat& mask, const cv::Rect& r) {
+  return cv::countNonZero(mask(r)) / static_cast<double>(r.area());
+}
+
+START_TEST(test_texture_finds_the_camouflaged_head) {
+  cv::RNG rng(9);
+  const cv::Mat bg = makeGravel();
+  const cv::Rect shirt(40, 85, 20, 30), head(43, 71, 14, 14);
+  const cv::Rect patch(110, 75, 14, 14);  // the same smooth patch, touching nothing
+  const cv::Mat scene = withNoise(sceneWithCamouflagedHead(bg, shirt, head, patch), rng);
+
+  BackgroundModel model = learnt(bg, rng);
+  cv::Mat classes, mask;
+  model.classify(scene, classes);
+  const SilhouetteSummary with_texture = extractSilhouette(classes, MaskCleanupOptions(), mask);
+  const double found = maskFraction(mask, head);
+  // The top of the head is what sets the body's scale; the grain is found in most, not all, of
+  // it (a pixel whose gravel happens to be flat shows no change).
+  ck_assert_msg(found > 0.6, "head in the silhouette: %.2f", found);
+  ck_assert_msg(with_texture.person.y <= head.y + 1, "silhouette starts at %d, the head at %d",
+                with_texture.person.y, head.y);
+  ck_assert_msg(maskFraction(mask, shirt) > 0.99, "shirt");
+  ck_assert_msg(maskFraction(mask, patch) == 0.0, "texture alone made a silhouette");
+  // No more than the head: the ring the gradient puts around every outline is not kept.
+  cv::Mat outside = mask.clone();
+  outside(shirt).setTo(0);
+  outside(head).setTo(0);
+  ck_assert_msg(cv::countNonZero(outside) < 20, "silhouette beyond the person: %d px",
+                cv::countNonZero(outside));
+
+  // Colour alone loses most of the head: what the test above checks is the texture test's.
+  BackgroundOptions colour_only;
+  colour_only.texture_threshold = 0.0;
+  BackgroundModel colour = learnt(bg, rng, colour_only);
+  colour.classify(scene, classes);
+  const SilhouetteSummary colour_only_summary = extractSilhouette(classes, MaskCleanupOptions(), mask);
+  ck_assert_msg(maskFraction(mask, head) < 0.2, "colour alone found the head: %.2f",
+                maskFraction(mask, head));
+  ck_assert_int_gt(colour_only_summary.person.y, head.y + 8);
 }
 END_TEST
 
@@ -265,6 +347,7 @@ static Suite* background_suite(void) {
   tcase_add_test(tc, test_adapts_to_background_but_not_to_a_still_person);
   tcase_add_test(tc, test_dark_scene_gain_stays_sane);
   tcase_add_test(tc, test_rejects_bad_options);
+  tcase_add_test(tc, test_texture_finds_the_camouflaged_head);
   suite_add_tcase(s, tc);
   return s;
 }

@@ -15,10 +15,50 @@ cv::Mat disk(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
 }
 
+void growIntoTexture(const cv::Mat& classes, int reach, cv::Mat& mask) {
+  constexpr auto kTexture = static_cast<std::uint8_t>(PixelClass::kTexture);
+  const int w = classes.cols, h = classes.rows;
+  std::vector<int> frontier, next;
+  auto open_texture = [&](int x, int y) {
+    return classes.at<std::uint8_t>(y, x) == kTexture && !mask.at<std::uint8_t>(y, x);
+  };
+  // Step 1: texture pixels that touch the foreground.
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* cls = classes.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) {
+      if (cls[x] != kTexture || mask.at<std::uint8_t>(y, x)) continue;
+      bool touches = false;
+      for (int dy = -1; dy <= 1 && !touches; ++dy)
+        for (int dx = -1; dx <= 1 && !touches; ++dx) {
+          const int u = x + dx, v = y + dy;
+          touches = u >= 0 && u < w && v >= 0 && v < h && mask.at<std::uint8_t>(v, u) == 255;
+        }
+      if (touches) frontier.push_back(y * w + x);
+    }
+  }
+  for (int step = 0; step < reach && !frontier.empty(); ++step) {
+    for (int i : frontier) mask.at<std::uint8_t>(i / w, i % w) = 255;
+    if (step + 1 == reach) break;
+    next.clear();
+    for (int i : frontier) {
+      const int x = i % w, y = i / w;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int u = x + dx, v = y + dy;
+          if (u < 0 || u >= w || v < 0 || v >= h || !open_texture(u, v)) continue;
+          mask.at<std::uint8_t>(v, u) = 254;  // queued; made 255 with its step
+          next.push_back(v * w + u);
+        }
+    }
+    std::swap(frontier, next);
+  }
+}
+
 }  // namespace
 
 bool MaskCleanupOptions::Check() const {
-  return open_radius >= 0 && close_radius >= 0 && min_area >= 0 && max_hole_area >= 0;
+  return open_radius >= 0 && close_radius >= 0 && min_area >= 0 && max_hole_area >= 0 &&
+         texture_reach >= 0;
 }
 
 SilhouetteSummary extractSilhouette(const cv::Mat& classes, const MaskCleanupOptions& options,
@@ -28,6 +68,10 @@ SilhouetteSummary extractSilhouette(const cv::Mat& classes, const MaskCleanupOpt
   mask.create(size, CV_8U);
   cv::compare(classes, static_cast<int>(PixelClass::kForeground), mask, cv::CMP_EQ);
   if (options.open_radius > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(options.open_radius));
+  // Texture extends the opened colour foreground, a pixel a step (8-connected), up to
+  // texture_reach steps: a breadth-first walk from the foreground's edge into texture pixels,
+  // which costs what the texture pixels do (not a dilation of the frame per step).
+  if (options.texture_reach > 0) growIntoTexture(classes, options.texture_reach, mask);
   if (options.close_radius > 0)
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(options.close_radius));
 
@@ -35,15 +79,17 @@ SilhouetteSummary extractSilhouette(const cv::Mat& classes, const MaskCleanupOpt
   // one cheap pass over the labels.
   cv::Mat labels;
   const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
-  std::vector<int> area(static_cast<size_t>(n), 0);
+  std::vector<int> area(static_cast<size_t>(n), 0), colour(static_cast<size_t>(n), 0);
   std::vector<cv::Rect> box(static_cast<size_t>(n));
   std::vector<int> x0(n, size.width), y0(n, size.height), x1(n, -1), y1(n, -1);
   for (int y = 0; y < size.height; ++y) {
     const int* lab = labels.ptr<int>(y);
+    const std::uint8_t* cls = classes.ptr<std::uint8_t>(y);
     for (int x = 0; x < size.width; ++x) {
       const int l = lab[x];
       if (!l) continue;
       ++area[l];
+      colour[l] += cls[x] == static_cast<std::uint8_t>(PixelClass::kForeground);
       x0[l] = std::min(x0[l], x);
       x1[l] = std::max(x1[l], x);
       y0[l] = std::min(y0[l], y);
@@ -53,7 +99,10 @@ SilhouetteSummary extractSilhouette(const cv::Mat& classes, const MaskCleanupOpt
   std::vector<std::uint8_t> keep(static_cast<size_t>(n), 0);
   for (int i = 1; i < n; ++i) {
     box[i] = cv::Rect(x0[i], y0[i], x1[i] - x0[i] + 1, y1[i] - y0[i] + 1);
-    keep[i] = area[i] >= options.min_area;
+    // Texture alone makes no blob: it only extends colour foreground (a camouflaged head
+    // joined to the neck), never starts a silhouette of its own.
+    keep[i] = area[i] >= options.min_area && 2 * colour[i] >= options.min_area &&
+              4 * colour[i] >= area[i];
   }
   for (int y = 0; y < size.height; ++y) {
     const int* lab = labels.ptr<int>(y);

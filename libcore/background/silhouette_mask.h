@@ -12,6 +12,10 @@ struct MaskCleanupOptions {
   int min_area = 80;       ///< blobs smaller than this are dropped
   int max_hole_area = 60;  ///< holes up to this size inside a blob are filled; larger ones (the
                            ///< background seen between an arm and the body) are kept
+  int texture_reach = 10;  ///< kTexture pixels join the silhouette up to this far (in steps of
+                           ///< a pixel, 8-connected) from colour foreground: a camouflaged head
+                           ///< is ~10 px tall at 320×240; a moving flag in the background that
+                           ///< touches a person does not take over the silhouette
   bool Check() const;
 };
 
@@ -23,7 +27,9 @@ struct SilhouetteSummary {
 };
 
 /// Turns `classes` (CV_8U PixelClass values) into `mask` (CV_8U, 255 = foreground): keeps the
-/// foreground class, opens and closes it, drops blobs smaller than min_area and fills small
+/// foreground class and the texture pixels within texture_reach of it, opens and closes them,
+/// drops blobs smaller than min_area or with too little colour foreground (under half of
+/// min_area, or under a quarter of the blob: texture only extends a silhouette) and fills small
 /// holes. `mask` may be a header over memory the caller owns (it must then be `classes.size()`
 /// and CV_8U).
 SilhouetteSummary extractSilhouette(const cv::Mat& classes, const MaskCleanupOptions& options,

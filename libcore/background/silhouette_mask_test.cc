@@ -63,6 +63,26 @@ START_TEST(test_person_pieces_merge_other_people_count) {
 }
 END_TEST
 
+// Texture (a camouflaged head) extends colour foreground it touches; alone, or as most of a blob
+// with a speck of colour in it, it makes no silhouette.
+START_TEST(test_texture_only_extends_colour) {
+  constexpr auto kTex = static_cast<int>(PixelClass::kTexture);
+  cv::Mat classes = emptyClasses();
+  cv::rectangle(classes, cv::Rect(60, 40, 20, 60), kFg, cv::FILLED);   // the body
+  cv::rectangle(classes, cv::Rect(64, 30, 12, 10), kTex, cv::FILLED);  // its head
+  cv::rectangle(classes, cv::Rect(10, 10, 20, 20), kTex, cv::FILLED);  // texture alone
+  cv::rectangle(classes, cv::Rect(110, 60, 30, 30), kTex, cv::FILLED); // texture with a speck
+  cv::rectangle(classes, cv::Rect(120, 70, 5, 5), kFg, cv::FILLED);
+  cv::Mat mask;
+  const SilhouetteSummary s = extractSilhouette(classes, MaskCleanupOptions(), mask);
+  ck_assert_int_ge(cv::countNonZero(mask(cv::Rect(64, 30, 12, 10))), 12 * 10 - 4);  // opened corners
+  ck_assert_int_eq(s.person.y, 30);
+  ck_assert_int_eq(s.n_blobs, 1);
+  ck_assert_int_eq(cv::countNonZero(mask(cv::Rect(0, 0, 40, 40))), 0);
+  ck_assert_int_eq(cv::countNonZero(mask(cv::Rect(105, 55, 40, 40))), 0);
+}
+END_TEST
+
 START_TEST(test_nothing_seen) {
   cv::Mat mask;
   SilhouetteSummary s = extractSilhouette(emptyClasses(), MaskCleanupOptions{}, mask);
@@ -89,6 +109,7 @@ static Suite* mask_suite(void) {
   tcase_add_test(tc, test_specks_and_small_blobs_are_dropped);
   tcase_add_test(tc, test_small_holes_filled_large_ones_kept);
   tcase_add_test(tc, test_person_pieces_merge_other_people_count);
+  tcase_add_test(tc, test_texture_only_extends_colour);
   tcase_add_test(tc, test_nothing_seen);
   tcase_add_test(tc, test_writes_into_caller_memory);
   suite_add_tcase(s, tc);

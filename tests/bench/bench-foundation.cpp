@@ -233,6 +233,8 @@ main (int argc, char **argv)
         "videoconvert ! video/x-raw,format=I420 ! bgsubtract name=e", "e"},
     {"silpyramid (after bgsubtract)", "bgsubtract ! silpyramid name=e", "e"},
     {"segmentation method=mog2 (baseline)", "segmentation name=e method=mog2", "e"},
+    /* what the texture test costs: bgsubtract by colour alone */
+    {"bgsubtract texture-threshold=0", "bgsubtract name=e texture-threshold=0", "e"},
   };
   g_print ("%-38s %10s %10s %10s %8s\n", "element", "median ms", "mean ms", "p95 ms", "frames");
   double bg_median = 0, seg_median = 0;

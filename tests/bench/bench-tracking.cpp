@@ -44,6 +44,8 @@ namespace {
 std::string data_dir;
 /* --treefilter: more properties for treefilter in figure4 and accuracy (an experiment's) */
 std::string treefilter_extra;
+/* --bgsubtract: more properties for bgsubtract in figure4 and accuracy */
+std::string bgsubtract_extra;
 std::string csv_dir;            /* --csv: where to write the tables; empty: nowhere */
 
 /* Writes `table` as csv_dir/<name>.csv when --csv was given, with where and when it was
@@ -133,7 +135,8 @@ tracking_pipeline (const std::string & source, const std::string & distance,
     const std::string & dynamics, const std::string & tree)
 {
   return source + " ! video/x-raw,width=320,height=240,framerate=30/1 ! "
-      "bgsubtract learn-frames=30 ! silpyramid distance=" + distance +
+      "bgsubtract learn-frames=30" +
+      (bgsubtract_extra.empty () ? "" : " " + bgsubtract_extra) + " ! silpyramid distance=" + distance +
       " ! treefilter post-messages=false dynamics=" + dynamics + tree_property (tree) +
       (treefilter_extra.empty () ? "" : " " + treefilter_extra) + " ! poseeval ! fakesink sync=false";
 }
@@ -411,7 +414,8 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
   tree_table.columns = {"tree", "poses", "median_ms", "p95_ms", "frames"};
   for (const auto & [label, path] : trees) {
     std::map<std::string, Timing> t;
-    time_chain (small, "bgsubtract learn-frames=30 ! silpyramid ! treefilter name=tf "
+    time_chain (small, "bgsubtract learn-frames=30" +
+      (bgsubtract_extra.empty () ? "" : " " + bgsubtract_extra) + " ! silpyramid ! treefilter name=tf "
         "post-messages=false" + tree_property (path), {"tf"}, t);
     const auto [median, p95] = median_p95 (t["tf"].ms, 40);
     std::printf ("%-34s %8s %10.3f %8.3f %8zu\n", label.c_str (), "", median, p95,
@@ -471,7 +475,7 @@ main (int argc, char **argv)
   g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */
   if (argc < 2) {
     std::fprintf (stderr, "usage: %s figure4|accuracy|speed [--tree FILE] [--csv DIR] "
-        "[--treefilter \"PROP=VALUE ...\"] [--only CONFIG] [--verbose]\n", argv[0]);
+        "[--treefilter \"PROP=VALUE ...\"] [--bgsubtract \"PROP=VALUE ...\"] [--only CONFIG] [--verbose]\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1];
@@ -487,6 +491,8 @@ main (int argc, char **argv)
       tree = argv[++i];
     else if (a == "--treefilter" && i + 1 < argc)
       treefilter_extra = argv[++i];
+    else if (a == "--bgsubtract" && i + 1 < argc)
+      bgsubtract_extra = argv[++i];
     else if (a == "--clip" && i + 1 < argc)
       clip = argv[++i];
     else if (a == "--verbose")
