@@ -25,6 +25,28 @@ for level in 0 1 2; do
   snapshot "bgsubtract min-area=30 ! silpyramid output=weight output-level=$level ! videoscale ! video/x-raw,width=256,height=192" "$img/silpyramid-level$level.png"
 done
 
+# The camouflaged head: a frame of mocapsrc's arm swing, by colour alone and with the texture
+# test (crops of the person, scaled 3x: frame, texture-threshold=0, the default).
+swing=models/motions/moves/swing-right-arm.bvh
+for t in frame 0 12; do
+  case $t in
+    frame) chain="identity" ;;
+    *) chain="bgsubtract output=tint texture-threshold=$t" ;;
+  esac
+  gst-launch-1.0 -q mocapsrc motion="$swing" lead-in=1.5 noise=3 seed=1 background=scene \
+    num-buffers=71 ! video/x-raw,width=320,height=240,framerate=30/1 ! $chain ! \
+    videoconvert ! pngenc ! multifilesink location="$tmp/swing-$t-%03d.png"
+  gst-launch-1.0 -q filesrc location="$tmp/swing-$t-070.png" ! pngdec ! videoconvert ! \
+    videocrop left=120 top=55 right=120 bottom=85 ! videoscale method=nearest-neighbour ! \
+    video/x-raw,width=240,height=300 ! pngenc ! filesink location="$tmp/crop-$t.png"
+done
+gst-launch-1.0 -q compositor name=c background=white sink_1::xpos=244 sink_2::xpos=488 ! \
+  video/x-raw,width=728,height=300 ! videoconvert ! pngenc ! \
+  filesink location="$img/bgsubtract-texture.png" \
+  filesrc location="$tmp/crop-frame.png" ! pngdec ! videoconvert ! c. \
+  filesrc location="$tmp/crop-0.png" ! pngdec ! videoconvert ! c. \
+  filesrc location="$tmp/crop-12.png" ! pngdec ! videoconvert ! c.
+
 ./pipelines/foundation-demo.sh "$tmp/demo" >/dev/null
 cp "$tmp/demo/foundation-004.png" "$img/foundation-demo.png"
 echo "pictures written to $img"

@@ -18,6 +18,8 @@ constexpr float kBrightnessFlicker = 0.02f;
 constexpr float kMadToSigma = 1.4826f;
 // Learning samples further than this many robust σ from the median are outliers (people).
 constexpr float kInlierSigmas = 2.5f;
+// The variance of |∇S|² (Sobel / 8, both components) over that of S, for white noise: 2 · 12 / 64.
+constexpr float kGradientNoise = 2.0f * 12.0f / 64.0f;
 
 float median(float* v, int n) {
   std::nth_element(v, v + n / 2, v + n);
@@ -29,13 +31,21 @@ float medianAbsDeviation(const float* v, int n, float med, float* scratch) {
   return median(scratch, n);
 }
 
+// The Sobel gradient (kernel / 8: a unit gradient) at x of the row `s`, with `up` and `down` the
+// rows above and below; x − 1 and x + 1 must be readable (a padded plane).
+inline void sobelAt(const float* __restrict up, const float* __restrict s,
+                    const float* __restrict down, int x, float& gx, float& gy) {
+  gx = 0.125f * ((up[x + 1] + 2.0f * s[x + 1] + down[x + 1]) - (up[x - 1] + 2.0f * s[x - 1] + down[x - 1]));
+  gy = 0.125f * ((down[x - 1] + 2.0f * down[x] + down[x + 1]) - (up[x - 1] + 2.0f * up[x] + up[x + 1]));
+}
+
 // dst = 1 where at least `k` of the 3×3 pixels around (replicated at the border) are 1; src
 // and dst are CV_8U planes of 0 and 1. By hand: OpenCV's filters hand each call of this size to
 // a thread pool, and waking it costs more than the work.
 void countAtLeast3x3(const cv::Mat& src, int k, cv::Mat& padded, std::vector<std::uint8_t>& column,
                      cv::Mat& dst) {
   const int w = src.cols, h = src.rows;
-  cv::copyMakeBorder(src, padded, 1, 1, 1, 1, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(src, padded, 1, 1, 1, 1, cv::BORDER_REPLICATE);  // from src's parent if a ROI
   column.resize(static_cast<size_t>(w) + 2);
   dst.create(src.size(), CV_8U);
   for (int y = 0; y < h; ++y) {
@@ -77,7 +87,7 @@ void BackgroundModel::reset() {
   learning_.clear();
   learned_ = false;
   gain_ = 1.0;
-  bg_grad_age_ = 0;
+  texture_rows_fresh_ = 0;
 }
 
 float BackgroundModel::chromaFloor() const {
@@ -168,7 +178,7 @@ void BackgroundModel::estimateFromLearningSet() {
   learning_.clear();
   learning_.shrink_to_fit();
   learned_ = true;
-  bg_grad_age_ = 0;
+  texture_rows_fresh_ = 0;
 }
 
 void BackgroundModel::learnFromImage(const cv::Mat& bgr) {
@@ -185,7 +195,7 @@ void BackgroundModel::learnFromImage(const cv::Mat& bgr) {
     }
   }
   learned_ = true;
-  bg_grad_age_ = 0;
+  texture_rows_fresh_ = 0;
 }
 
 double BackgroundModel::estimateGain(const cv::Mat& bgr) const {
@@ -269,6 +279,35 @@ void BackgroundModel::classify(const cv::Mat& bgr, cv::Mat& classes) {
   if (options_.texture_threshold > 0.0) markTexture(classes);
 }
 
+void BackgroundModel::refreshTextureModel(int y0, int y1) {
+  // By hand, as the frame's gradient in markTexture: OpenCV's Sobel hands a plane this size to a
+  // thread pool, and waking it costs more than the work.
+  const int w = size_.width, h = size_.height;
+  row_scratch_.resize(3 * (static_cast<size_t>(w) + 2));
+  for (int y = y0; y < y1; ++y) {
+    // The three rows around y, clamped at the top and bottom, each with a replicated pixel at
+    // both ends.
+    float* rows[3];
+    for (int k = 0; k < 3; ++k) {
+      rows[k] = &row_scratch_[k * (static_cast<size_t>(w) + 2)] + 1;
+      const float* src = &model_.s[static_cast<size_t>(std::clamp(y + k - 1, 0, h - 1)) * w];
+      std::copy(src, src + w, rows[k]);
+      rows[k][-1] = src[0];
+      rows[k][w] = src[w - 1];
+    }
+    const size_t at = static_cast<size_t>(y) * w;
+    float* bx = texture_model_[0].ptr<float>(y);
+    float* by = texture_model_[1].ptr<float>(y);
+    float* inv_s = texture_model_[2].ptr<float>(y);
+    float* inv_noise = texture_model_[3].ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      sobelAt(rows[0], rows[1], rows[2], x, bx[x], by[x]);
+      inv_s[x] = 1.0f / std::max(model_.s[at + x], 1.0f);
+      inv_noise[x] = 1.0f / (kGradientNoise * model_.var_n[at + x]);
+    }
+  }
+}
+
 void BackgroundModel::markTexture(cv::Mat& classes) {
   // Where the pixel is the background seen through a shadow, or in other light, its brightness
   // is ratio · background's, and so is its gradient (ratio varying slowly): the mismatch
@@ -277,27 +316,19 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   // (12 / 64) · var(S), with var(S) the model's brightness variance without the flicker floor:
   // flicker brightens or darkens a whole neighbourhood and so makes no gradient.
   // What comes from the model (its gradients, 1 / S_bg, the noise) follows the slow adaptation:
-  // it is refreshed every kAdaptRowStride frames, when adapt() has been over every row once.
+  // an eighth of its rows is refreshed each frame.
   const int w = size_.width, h = size_.height;
-  constexpr float kGradientNoise = 2.0f * 12.0f / 64.0f;
-  if (bg_grad_age_ <= 0 || texture_model_[0].size() != size_) {
-    const cv::Mat bg_s(size_, CV_32F, model_.s.data());
-    cv::Sobel(bg_s, texture_model_[0], CV_32F, 1, 0, 3, 0.125, 0.0, cv::BORDER_REPLICATE);
-    cv::Sobel(bg_s, texture_model_[1], CV_32F, 0, 1, 3, 0.125, 0.0, cv::BORDER_REPLICATE);
-    texture_model_[2].create(size_, CV_32F);
-    texture_model_[3].create(size_, CV_32F);
-    for (int y = 0; y < h; ++y) {
-      const size_t at = static_cast<size_t>(y) * w;
-      float* inv_s = texture_model_[2].ptr<float>(y);
-      float* inv_noise = texture_model_[3].ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        inv_s[x] = 1.0f / std::max(model_.s[at + x], 1.0f);
-        inv_noise[x] = 1.0f / (kGradientNoise * model_.var_n[at + x]);
-      }
-    }
-    bg_grad_age_ = kAdaptRowStride;
+  if (texture_model_[0].size() != size_ || texture_rows_fresh_ == 0) {
+    for (cv::Mat& m : texture_model_) m.create(size_, CV_32F);
+    refreshTextureModel(0, h);
+    texture_rows_fresh_ = h;
+    texture_refresh_row_ = 0;
+  } else {
+    // An eighth of the rows a frame: all of them every 8 frames, at an even cost.
+    const int rows = (h + 7) / 8;
+    refreshTextureModel(texture_refresh_row_, std::min(h, texture_refresh_row_ + rows));
+    texture_refresh_row_ = texture_refresh_row_ + rows >= h ? 0 : texture_refresh_row_ + rows;
   }
-  --bg_grad_age_;
 
   // changed_ = 1 where the pixel is colour foreground or its score passes the threshold. The
   // score is only worth computing near colour foreground, since texture only ever extends it:
@@ -322,13 +353,19 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
     }
   }
   tile_active_.assign(tile_count_.size(), 0);
+  int active_x0 = tiles_x, active_y0 = tiles_y, active_x1 = -1, active_y1 = -1;
   for (int ty = 0; ty < tiles_y; ++ty)
     for (int tx = 0; tx < tiles_x; ++tx) {
       if (tile_count_[static_cast<size_t>(ty) * tiles_x + tx] < kTileMinForeground) continue;
       for (int v = std::max(ty - 1, 0); v <= std::min(ty + 1, tiles_y - 1); ++v)
         for (int u = std::max(tx - 1, 0); u <= std::min(tx + 1, tiles_x - 1); ++u)
           tile_active_[static_cast<size_t>(v) * tiles_x + u] = 1;
+      active_x0 = std::min(active_x0, std::max(tx - 1, 0));
+      active_y0 = std::min(active_y0, std::max(ty - 1, 0));
+      active_x1 = std::max(active_x1, std::min(tx + 1, tiles_x - 1));
+      active_y1 = std::max(active_y1, std::min(ty + 1, tiles_y - 1));
     }
+  if (active_x1 < 0) return;  // no colour foreground to extend
 
   const float threshold = static_cast<float>(options_.texture_threshold * gain_ * gain_);
   padded_s_.create(h + 2, w + 2, CV_32F);
@@ -368,10 +405,8 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
         const float* __restrict inv_noise = texture_model_[3].ptr<float>(y);
         std::uint8_t* __restrict out = changed_.ptr<std::uint8_t>(y);
         for (int x = x0; x < x1; ++x) {
-          const float fx = 0.125f * ((up[x + 1] + 2.0f * s[x + 1] + down[x + 1]) -
-                                     (up[x - 1] + 2.0f * s[x - 1] + down[x - 1]));
-          const float fy = 0.125f * ((down[x - 1] + 2.0f * down[x] + down[x + 1]) -
-                                     (up[x - 1] + 2.0f * up[x] + up[x + 1]));
+          float fx, fy;
+          sobelAt(up, s, down, x, fx, fy);
           const float ratio = std::min(s[x] * inv_s[x], 4.0f);
           const float ex = fx - ratio * bx[x];
           const float ey = fy - ratio * by[x];
@@ -385,12 +420,19 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   // flat by chance scores nothing. So the evidence is first voted on (a 3×3 majority: fills such
   // gaps, drops scattered pixels, e.g. compression artefacts), then eroded by Sobel's reach
   // against pixels with no evidence: the outline's outer side goes, the inside stays.
-  countAtLeast3x3(changed_, 5, padded_changed_, column_, voted_);
-  countAtLeast3x3(voted_, 9, padded_changed_, column_, changed_);
-  for (int y = 0; y < h; ++y) {
+  // Over the active tiles' box, with a margin of the two 3×3 passes' reach, so that every pixel
+  // of an active tile sees its true neighbours.
+  const cv::Rect box = cv::Rect(active_x0 * kTile - 2, active_y0 * kTile - 2,
+                                (active_x1 - active_x0 + 1) * kTile + 4,
+                                (active_y1 - active_y0 + 1) * kTile + 4) &
+                       cv::Rect(0, 0, w, h);
+  countAtLeast3x3(changed_(box), 5, padded_changed_, column_, voted_);
+  cv::Mat eroded = changed_(box);
+  countAtLeast3x3(voted_, 9, padded_changed_, column_, eroded);
+  for (int y = box.y; y < box.br().y; ++y) {
     const std::uint8_t* __restrict inside = changed_.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict out = classes.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) {
+    for (int x = box.x; x < box.br().x; ++x) {
       const bool texture = inside[x] & (out[x] != kForeground);
       out[x] = texture ? kTexture : out[x];
     }

@@ -117,13 +117,16 @@ class BackgroundModel {
   double gain_ = 1.0;
   int adapt_phase_ = 0;
   void markTexture(cv::Mat& classes);
+  void refreshTextureModel(int y0, int y1);
 
   cv::Mat planes_[3];  // the frame being classified, split into B, G, R
   // markTexture's: the background's brightness gradient (x, y), 1 / its brightness and 1 / the
-  // gradient's noise variance; how many more frames it may use them; the frame's brightness
-  // with a border; the pixels changed by texture or colour.
+  // gradient's noise variance; where their refresh is; the frame's brightness with a border;
+  // the pixels changed by texture or colour.
   cv::Mat texture_model_[4];
-  int bg_grad_age_ = 0;
+  int texture_rows_fresh_ = 0;   // 0: texture_model_ must be computed whole
+  int texture_refresh_row_ = 0;  // the first row the next frame refreshes
+  std::vector<float> row_scratch_;
   cv::Mat padded_s_;
   cv::Mat changed_, voted_, padded_changed_;
   std::vector<std::uint8_t> column_;
