@@ -316,7 +316,7 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   // (12 / 64) · var(S), with var(S) the model's brightness variance without the flicker floor:
   // flicker brightens or darkens a whole neighbourhood and so makes no gradient.
   // What comes from the model (its gradients, 1 / S_bg, the noise) follows the slow adaptation:
-  // an eighth of its rows is refreshed each frame.
+  // a sixteenth of its rows is refreshed each frame.
   const int w = size_.width, h = size_.height;
   if (texture_model_[0].size() != size_ || texture_rows_fresh_ == 0) {
     for (cv::Mat& m : texture_model_) m.create(size_, CV_32F);
@@ -324,8 +324,9 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
     texture_rows_fresh_ = h;
     texture_refresh_row_ = 0;
   } else {
-    // An eighth of the rows a frame: all of them every 8 frames, at an even cost.
-    const int rows = (h + 7) / 8;
+    // A sixteenth of the rows a frame: all of them every 16 frames, at an even cost (the model
+    // adapts by adapt_rate, 1 % a frame by default).
+    const int rows = (h + 15) / 16;
     refreshTextureModel(texture_refresh_row_, std::min(h, texture_refresh_row_ + rows));
     texture_refresh_row_ = texture_refresh_row_ + rows >= h ? 0 : texture_refresh_row_ + rows;
   }
@@ -338,17 +339,14 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   constexpr auto kTexture = static_cast<std::uint8_t>(PixelClass::kTexture);
   constexpr int kTile = 16, kTileMinForeground = 6;
   const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
-  changed_.create(size_, CV_8U);
   tile_count_.assign(static_cast<size_t>(tiles_x) * tiles_y, 0);
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* __restrict cls = classes.ptr<std::uint8_t>(y);
-    std::uint8_t* __restrict out = changed_.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) out[x] = cls[x] == kForeground;
     int* count = &tile_count_[static_cast<size_t>(y / kTile) * tiles_x];
     for (int tx = 0; tx < tiles_x; ++tx) {
       const int x1 = std::min(w, (tx + 1) * kTile);
       int n = 0;
-      for (int x = tx * kTile; x < x1; ++x) n += out[x];
+      for (int x = tx * kTile; x < x1; ++x) n += cls[x] == kForeground;
       count[tx] += n;
     }
   }
@@ -366,6 +364,20 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
       active_y1 = std::max(active_y1, std::min(ty + 1, tiles_y - 1));
     }
   if (active_x1 < 0) return;  // no colour foreground to extend
+  // The active tiles' box, with a margin of the two 3×3 passes' reach (below), so that every
+  // pixel of an active tile sees its true neighbours; changed_ is set a pixel beyond it, where
+  // the first pass reads.
+  const cv::Rect frame(0, 0, w, h);
+  const cv::Rect box = cv::Rect(active_x0 * kTile - 2, active_y0 * kTile - 2,
+                                (active_x1 - active_x0 + 1) * kTile + 4,
+                                (active_y1 - active_y0 + 1) * kTile + 4) & frame;
+  const cv::Rect read = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & frame;
+  changed_.create(size_, CV_8U);
+  for (int y = read.y; y < read.br().y; ++y) {
+    const std::uint8_t* __restrict cls = classes.ptr<std::uint8_t>(y);
+    std::uint8_t* __restrict out = changed_.ptr<std::uint8_t>(y);
+    for (int x = read.x; x < read.br().x; ++x) out[x] = cls[x] == kForeground;
+  }
 
   const float threshold = static_cast<float>(options_.texture_threshold * gain_ * gain_);
   padded_s_.create(h + 2, w + 2, CV_32F);
@@ -420,22 +432,16 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   // flat by chance scores nothing. So the evidence is first voted on (a 3×3 majority: fills such
   // gaps, drops scattered pixels, e.g. compression artefacts), then eroded by Sobel's reach
   // against pixels with no evidence: the outline's outer side goes, the inside stays.
-  // Over the active tiles' box, with a margin of the two 3×3 passes' reach, so that every pixel
-  // of an active tile sees its true neighbours.
-  const cv::Rect box = cv::Rect(active_x0 * kTile - 2, active_y0 * kTile - 2,
-                                (active_x1 - active_x0 + 1) * kTile + 4,
-                                (active_y1 - active_y0 + 1) * kTile + 4) &
-                       cv::Rect(0, 0, w, h);
   countAtLeast3x3(changed_(box), 5, padded_changed_, column_, voted_);
   cv::Mat eroded = changed_(box);
   countAtLeast3x3(voted_, 9, padded_changed_, column_, eroded);
   for (int y = box.y; y < box.br().y; ++y) {
     const std::uint8_t* __restrict inside = changed_.ptr<std::uint8_t>(y);
     std::uint8_t* __restrict out = classes.ptr<std::uint8_t>(y);
-    for (int x = box.x; x < box.br().x; ++x) {
-      const bool texture = inside[x] & (out[x] != kForeground);
-      out[x] = texture ? kTexture : out[x];
-    }
+    // kTexture is 3: OR-ing it into background (0) or shadow (1) gives it, branch-free.
+    static_assert(static_cast<int>(PixelClass::kTexture) == 3);
+    for (int x = box.x; x < box.br().x; ++x)
+      out[x] |= static_cast<std::uint8_t>((inside[x] & (out[x] != kForeground)) * kTexture);
   }
 }
 

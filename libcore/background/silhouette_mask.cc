@@ -1,6 +1,7 @@
 #include "silhouette_mask.h"
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -22,9 +23,10 @@ void growIntoTexture(const cv::Mat& classes, int reach, cv::Mat& mask) {
   auto open_texture = [&](int x, int y) {
     return classes.at<std::uint8_t>(y, x) == kTexture && !mask.at<std::uint8_t>(y, x);
   };
-  // Step 1: texture pixels that touch the foreground.
+  // Step 1: texture pixels that touch the foreground (rows without any skipped at memchr's pace).
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* cls = classes.ptr<std::uint8_t>(y);
+    if (!std::memchr(cls, kTexture, static_cast<size_t>(w))) continue;
     for (int x = 0; x < w; ++x) {
       if (cls[x] != kTexture || mask.at<std::uint8_t>(y, x)) continue;
       bool touches = false;
