@@ -105,6 +105,11 @@ double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, cons
   return d * tree_.level(0).width / tl.width;
 }
 
+// Built twice, for AVX2 and for any x86-64, the clone chosen when the program starts: the loops
+// over the particles run twice as wide where the CPU can (as xorDistance's popcnt clone).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   if (particles_.empty()) return 0.0;
   // eq. 2 with eq. 8 (and 9): Σ_k w_k N(x; x_k, Λ), Λ widened by the node's own spread of poses
@@ -123,11 +128,11 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   // frame_sigma2_: eq. 8's (or 9's) σ² for this frame, with the tree's spacing, set by step()
   std::array<float, kNumBodyParts> inv_part;
   for (int p = 0; p < kNumBodyParts; ++p) {
-    const double spread = node == kNoTreeNode ? 0.0 : tree_.poseSpread(node, static_cast<BodyPart>(p));
-    inv_part[p] = static_cast<float>(8.0 / (frame_sigma2_[p] + spread * spread));
+    const float spread = node == kNoTreeNode ? 0.0f : tree_.poseSpread(node, static_cast<BodyPart>(p));
+    inv_part[p] = 8.0f / (frame_sigma2_[p] + spread * spread);
   }
-  const double root_spread = node == kNoTreeNode ? 0.0 : tree_.rootRotationSpread(node);
-  const float inv_root = static_cast<float>(8.0 / (root_sigma2_ + root_spread * root_spread));
+  const float root_spread = node == kNoTreeNode ? 0.0f : tree_.rootRotationSpread(node);
+  const float inv_root = 8.0f / (static_cast<float>(root_sigma2_) + root_spread * root_spread);
   const int count = static_cast<int>(particles_.size());
   alignas(32) float parts[kNumBodyParts][64];
   alignas(32) float root[64];
@@ -155,19 +160,20 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   for (int k = 0; k < count; ++k) terms[k] = 0.0f;
   for (const auto& part : parts)
     for (int k = 0; k < count; ++k) terms[k] += std::max(keep - 0.5f * part[k], floor);
-  // Σ_k w_k·(...) as a log-sum-exp over the particles.
-  double top = kNegInf;
+  // Σ_k w_k·(...) as a log-sum-exp over the particles, in float (the terms are floats).
+  float top = -std::numeric_limits<float>::infinity();
   for (int k = 0; k < count; ++k) {
-    terms[k] = static_cast<float>(particles_[k].log_weight) - 0.5f * root[k] + std::max(terms[k], body_floor);
-    top = std::max(top, static_cast<double>(terms[k]));
+    terms[k] = log_weights_[k] - 0.5f * root[k] + std::max(terms[k], body_floor);
+    top = std::max(top, terms[k]);
   }
-  double sum = 0.0;
+  float sum = 0.0f;
   for (int k = 0; k < count; ++k) sum += std::exp(terms[k] - top);
-  return top + std::log(sum);
+  return static_cast<double>(top) + std::log(static_cast<double>(sum));
 }
 
 void TreeFilter::gatherRotations() {
   const std::vector<int>& joints = transitionJoints();
+  for (size_t k = 0; k < particles_.size(); ++k) log_weights_[k] = static_cast<float>(particles_[k].log_weight);
   rotations_.resize(4 * joints.size());
   for (size_t k = 0; k < particles_.size(); ++k)
     for (size_t t = 0; t < joints.size(); ++t) {
@@ -307,8 +313,10 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
     // eq. 8's σ (eq. 9's for DM2's hidden parts) for one frame, widened by the tree's spacing
     const std::array<double, kNumBodyParts> sigma = frameSigmas(
         options_.transition, 1.0 / options_.frame_rate, options_.dynamics, hidden, options_.occlusion_factor);
-    for (int p = 0; p < kNumBodyParts; ++p)
-      frame_sigma2_[p] = sigma[p] * sigma[p] + options_.pose_quantum * options_.pose_quantum;
+    for (int p = 0; p < kNumBodyParts; ++p) {
+      frame_sigma2_[p] =
+          static_cast<float>(sigma[p] * sigma[p] + options_.pose_quantum * options_.pose_quantum);
+    }
     const double root = sigma[index(kJointParts[0])];
     root_sigma2_ = root * root + options_.heading_quantum * options_.heading_quantum;
   }

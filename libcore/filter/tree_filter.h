@@ -149,7 +149,8 @@ class TreeFilter {
   std::vector<std::array<float, 64>> rotations_;
   double scale_ = 0.0;             // tracked placement scale (0: none yet)
   double turn_ = 0.0;              // rad/frame about the vertical, smoothed
-  std::array<double, kNumBodyParts> frame_sigma2_{};  // this frame's σ² of eq. 8/9, per part
+  std::array<float, kNumBodyParts> frame_sigma2_{};  // this frame's σ² of eq. 8/9, per part
+  std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
   double root_sigma2_ = 0.0;                          // ... of the root's rotation
   double last_heading_ = 0.0;
   int bad_frames_ = 0;
