@@ -61,6 +61,14 @@ void countAtLeast3x3(const cv::Mat& src, int k, cv::Mat& padded, std::vector<std
 
 }  // namespace
 
+// The per-pixel loops are built twice, for AVX2 and for any x86-64, the clone chosen when the
+// program starts (as treefilter's logPrior and xorDistance): twice as wide where the CPU can.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define MOCAP_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
+#else
+#define MOCAP_AVX2_CLONE
+#endif
+
 bool BackgroundOptions::Check() const {
   return learn_frames >= 1 && learn_frames <= 1000 && threshold > 0.0 && shadow_min >= 0.0 &&
          shadow_min <= 1.0 && adapt_rate >= 0.0 && adapt_rate <= 1.0 && sensor_noise > 0.0 &&
@@ -227,6 +235,7 @@ double BackgroundModel::estimateGain(const cv::Mat& bgr) const {
   return 1.0;
 }
 
+MOCAP_AVX2_CLONE
 void BackgroundModel::classify(const cv::Mat& bgr, cv::Mat& classes) {
   CV_Assert(learned_ && bgr.type() == CV_8UC3 && bgr.size() == size_);
   classes.create(size_, CV_8U);
@@ -308,6 +317,7 @@ void BackgroundModel::refreshTextureModel(int y0, int y1) {
   }
 }
 
+MOCAP_AVX2_CLONE
 void BackgroundModel::markTexture(cv::Mat& classes) {
   // Where the pixel is the background seen through a shadow, or in other light, its brightness
   // is ratio · background's, and so is its gradient (ratio varying slowly): the mismatch
@@ -445,6 +455,7 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   }
 }
 
+MOCAP_AVX2_CLONE
 void BackgroundModel::adapt(const cv::Mat& bgr, const cv::Mat& classes) {
   CV_Assert(learned_ && bgr.type() == CV_8UC3 && bgr.size() == size_ &&
             classes.type() == CV_8U && classes.size() == size_);
