@@ -123,6 +123,27 @@ GST_START_TEST (test_real_video)
 }
 GST_END_TEST;
 
+GST_START_TEST (test_real_video_texture_stays_with_the_people)
+{
+  /* bgsubtract's texture test only extends what colour found (a head of the background's
+   * colour): on the street it adds the walkers' missed legs and heads (x1.31 of the mask, on
+   * 2026-12-18), never a region of its own. An over-eager test fails here: with its 3x3
+   * majority vote made a dilation, the mask is x2.2. */
+  const std::string source = "filesrc location=\"" + video_part (3) + "\" ! decodebin ! "
+      "videoconvert ! ";
+  const Stats colour = run (source + "bgsubtract learn-frames=20 min-area=30 "
+      "texture-threshold=0 ! silpyramid ! fakesink name=sink");
+  const Stats texture = run (source + "bgsubtract learn-frames=20 min-area=30 ! silpyramid ! "
+      "fakesink name=sink");
+  fail_unless_equals_int (texture.ready, colour.ready);
+  const double ratio = texture.sum_foreground / colour.sum_foreground;
+  g_print ("real video: foreground %.4f by colour, %.4f with texture (x%.2f)\n",
+      colour.sum_foreground / colour.ready, texture.sum_foreground / texture.ready, ratio);
+  fail_unless (ratio >= 1.0 && ratio < 1.6, "the texture test made the mask x%.2f", ratio);
+  fail_unless_equals_int (texture.with_levels, colour.with_levels);
+}
+GST_END_TEST;
+
 GST_START_TEST (test_metas_survive_rescale_and_convert)
 {
   const Stats s = run ("videotestsrc pattern=ball num-buffers=20 ! "
@@ -144,6 +165,7 @@ foundation_suite (void)
   suite_add_tcase (s, tc);
   tcase_add_test (tc, test_videotestsrc_ball);
   tcase_add_test (tc, test_real_video);
+  tcase_add_test (tc, test_real_video_texture_stays_with_the_people);
   tcase_add_test (tc, test_metas_survive_rescale_and_convert);
   return s;
 }
