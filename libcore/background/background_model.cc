@@ -35,8 +35,10 @@ float medianAbsDeviation(const float* v, int n, float med, float* scratch) {
 // rows above and below; x − 1 and x + 1 must be readable (a padded plane).
 inline void sobelAt(const float* __restrict up, const float* __restrict s,
                     const float* __restrict down, int x, float& gx, float& gy) {
-  gx = 0.125f * ((up[x + 1] + 2.0f * s[x + 1] + down[x + 1]) - (up[x - 1] + 2.0f * s[x - 1] + down[x - 1]));
-  gy = 0.125f * ((down[x - 1] + 2.0f * down[x] + down[x + 1]) - (up[x - 1] + 2.0f * up[x] + up[x + 1]));
+  gx = 0.125f * ((up[x + 1] + 2.0f * s[x + 1] + down[x + 1]) -
+                 (up[x - 1] + 2.0f * s[x - 1] + down[x - 1]));
+  gy = 0.125f * ((down[x - 1] + 2.0f * down[x] + down[x + 1]) -
+                 (up[x - 1] + 2.0f * up[x] + up[x + 1]));
 }
 
 // dst = 1 where at least `k` of the 3×3 pixels around (replicated at the border) are 1; src
@@ -95,7 +97,7 @@ void BackgroundModel::reset() {
   learning_.clear();
   learned_ = false;
   gain_ = 1.0;
-  texture_rows_fresh_ = 0;
+  texture_model_valid_ = false;
 }
 
 float BackgroundModel::chromaFloor() const {
@@ -186,7 +188,7 @@ void BackgroundModel::estimateFromLearningSet() {
   learning_.clear();
   learning_.shrink_to_fit();
   learned_ = true;
-  texture_rows_fresh_ = 0;
+  texture_model_valid_ = false;
 }
 
 void BackgroundModel::learnFromImage(const cv::Mat& bgr) {
@@ -203,7 +205,7 @@ void BackgroundModel::learnFromImage(const cv::Mat& bgr) {
     }
   }
   learned_ = true;
-  texture_rows_fresh_ = 0;
+  texture_model_valid_ = false;
 }
 
 double BackgroundModel::estimateGain(const cv::Mat& bgr) const {
@@ -317,6 +319,46 @@ void BackgroundModel::refreshTextureModel(int y0, int y1) {
   }
 }
 
+cv::Rect BackgroundModel::activeTiles(const cv::Mat& classes) {
+  // Tiles of kTextureTile² pixels holding a few colour foreground pixels (not a speck of noise),
+  // and their neighbours: a tile is wider than the silhouette's texture_reach at 320×240.
+  constexpr auto kForeground = static_cast<std::uint8_t>(PixelClass::kForeground);
+  constexpr int kTileMinForeground = 6;
+  const int w = size_.width, h = size_.height;
+  const int tiles_x = (w + kTextureTile - 1) / kTextureTile;
+  const int tiles_y = (h + kTextureTile - 1) / kTextureTile;
+  tile_count_.assign(static_cast<size_t>(tiles_x) * tiles_y, 0);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* __restrict cls = classes.ptr<std::uint8_t>(y);
+    int* count = &tile_count_[static_cast<size_t>(y / kTextureTile) * tiles_x];
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      const int x1 = std::min(w, (tx + 1) * kTextureTile);
+      int n = 0;
+      for (int x = tx * kTextureTile; x < x1; ++x) n += cls[x] == kForeground;
+      count[tx] += n;
+    }
+  }
+  tile_active_.assign(tile_count_.size(), 0);
+  int x0 = tiles_x, y0 = tiles_y, x1 = -1, y1 = -1;
+  for (int ty = 0; ty < tiles_y; ++ty)
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      if (tile_count_[static_cast<size_t>(ty) * tiles_x + tx] < kTileMinForeground) continue;
+      for (int v = std::max(ty - 1, 0); v <= std::min(ty + 1, tiles_y - 1); ++v)
+        for (int u = std::max(tx - 1, 0); u <= std::min(tx + 1, tiles_x - 1); ++u)
+          tile_active_[static_cast<size_t>(v) * tiles_x + u] = 1;
+      x0 = std::min(x0, std::max(tx - 1, 0));
+      y0 = std::min(y0, std::max(ty - 1, 0));
+      x1 = std::max(x1, std::min(tx + 1, tiles_x - 1));
+      y1 = std::max(y1, std::min(ty + 1, tiles_y - 1));
+    }
+  if (x1 < 0) return cv::Rect();
+  // The active tiles' box, with a margin of markTexture's two 3×3 passes' reach, so that every
+  // pixel of an active tile sees its true neighbours.
+  return cv::Rect(x0 * kTextureTile - 2, y0 * kTextureTile - 2, (x1 - x0 + 1) * kTextureTile + 4,
+                  (y1 - y0 + 1) * kTextureTile + 4) &
+         cv::Rect(0, 0, w, h);
+}
+
 MOCAP_AVX2_CLONE
 void BackgroundModel::markTexture(cv::Mat& classes) {
   // Where the pixel is the background seen through a shadow, or in other light, its brightness
@@ -328,10 +370,10 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   // What comes from the model (its gradients, 1 / S_bg, the noise) follows the slow adaptation:
   // a sixteenth of its rows is refreshed each frame.
   const int w = size_.width, h = size_.height;
-  if (texture_model_[0].size() != size_ || texture_rows_fresh_ == 0) {
+  if (texture_model_[0].size() != size_ || !texture_model_valid_) {
     for (cv::Mat& m : texture_model_) m.create(size_, CV_32F);
     refreshTextureModel(0, h);
-    texture_rows_fresh_ = h;
+    texture_model_valid_ = true;
     texture_refresh_row_ = 0;
   } else {
     // A sixteenth of the rows a frame: all of them every 16 frames, at an even cost (the model
@@ -343,44 +385,15 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
 
   // changed_ = 1 where the pixel is colour foreground or its score passes the threshold. The
   // score is only worth computing near colour foreground, since texture only ever extends it:
-  // in tiles of kTile² pixels holding a few foreground pixels (not a speck of noise), and in
-  // their neighbours (a tile is wider than the silhouette's texture_reach at 320×240).
+  // in the active tiles (activeTiles).
   constexpr auto kForeground = static_cast<std::uint8_t>(PixelClass::kForeground);
   constexpr auto kTexture = static_cast<std::uint8_t>(PixelClass::kTexture);
-  constexpr int kTile = 16, kTileMinForeground = 6;
-  const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
-  tile_count_.assign(static_cast<size_t>(tiles_x) * tiles_y, 0);
-  for (int y = 0; y < h; ++y) {
-    const std::uint8_t* __restrict cls = classes.ptr<std::uint8_t>(y);
-    int* count = &tile_count_[static_cast<size_t>(y / kTile) * tiles_x];
-    for (int tx = 0; tx < tiles_x; ++tx) {
-      const int x1 = std::min(w, (tx + 1) * kTile);
-      int n = 0;
-      for (int x = tx * kTile; x < x1; ++x) n += cls[x] == kForeground;
-      count[tx] += n;
-    }
-  }
-  tile_active_.assign(tile_count_.size(), 0);
-  int active_x0 = tiles_x, active_y0 = tiles_y, active_x1 = -1, active_y1 = -1;
-  for (int ty = 0; ty < tiles_y; ++ty)
-    for (int tx = 0; tx < tiles_x; ++tx) {
-      if (tile_count_[static_cast<size_t>(ty) * tiles_x + tx] < kTileMinForeground) continue;
-      for (int v = std::max(ty - 1, 0); v <= std::min(ty + 1, tiles_y - 1); ++v)
-        for (int u = std::max(tx - 1, 0); u <= std::min(tx + 1, tiles_x - 1); ++u)
-          tile_active_[static_cast<size_t>(v) * tiles_x + u] = 1;
-      active_x0 = std::min(active_x0, std::max(tx - 1, 0));
-      active_y0 = std::min(active_y0, std::max(ty - 1, 0));
-      active_x1 = std::max(active_x1, std::min(tx + 1, tiles_x - 1));
-      active_y1 = std::max(active_y1, std::min(ty + 1, tiles_y - 1));
-    }
-  if (active_x1 < 0) return;  // no colour foreground to extend
-  // The active tiles' box, with a margin of the two 3×3 passes' reach (below), so that every
-  // pixel of an active tile sees its true neighbours; changed_ is set a pixel beyond it, where
-  // the first pass reads.
+  const cv::Rect box = activeTiles(classes);
+  if (box.empty()) return;  // no colour foreground to extend
+  const int tiles_x = (w + kTextureTile - 1) / kTextureTile;
+  const int tiles_y = (h + kTextureTile - 1) / kTextureTile;
   const cv::Rect frame(0, 0, w, h);
-  const cv::Rect box = cv::Rect(active_x0 * kTile - 2, active_y0 * kTile - 2,
-                                (active_x1 - active_x0 + 1) * kTile + 4,
-                                (active_y1 - active_y0 + 1) * kTile + 4) & frame;
+  // changed_ is set a pixel beyond the box, where the first pass reads.
   const cv::Rect read = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & frame;
   changed_.create(size_, CV_8U);
   for (int y = read.y; y < read.br().y; ++y) {
@@ -394,7 +407,7 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   for (int ty = 0; ty < tiles_y; ++ty) {
     const std::uint8_t* active = &tile_active_[static_cast<size_t>(ty) * tiles_x];
     if (std::find(active, active + tiles_x, 1) == active + tiles_x) continue;
-    const int y0 = ty * kTile, y1 = std::min(h, y0 + kTile);
+    const int y0 = ty * kTextureTile, y1 = std::min(h, y0 + kTextureTile);
     // The band's brightness R + G + B, a row above and below it, with a replicated border, so
     // that the Sobel loop has no special cases (and vectorises).
     for (int y = std::max(y0 - 1, 0); y <= std::min(y1, h - 1); ++y) {
@@ -415,7 +428,7 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
       }
       int run_end = tx;
       while (run_end < tiles_x && active[run_end]) ++run_end;
-      const int x0 = tx * kTile, x1 = std::min(w, run_end * kTile);
+      const int x0 = tx * kTextureTile, x1 = std::min(w, run_end * kTextureTile);
       tx = run_end;
       for (int y = y0; y < y1; ++y) {
         const float* __restrict up = padded_s_.ptr<float>(y) + 1;

@@ -118,13 +118,16 @@ class BackgroundModel {
   int adapt_phase_ = 0;
   void markTexture(cv::Mat& classes);
   void refreshTextureModel(int y0, int y1);
+  // The box of the tiles where markTexture computes its score (tile_active_); empty if none.
+  cv::Rect activeTiles(const cv::Mat& classes);
+  static constexpr int kTextureTile = 16;
 
   cv::Mat planes_[3];  // the frame being classified, split into B, G, R
   // markTexture's: the background's brightness gradient (x, y), 1 / its brightness and 1 / the
   // gradient's noise variance; where their refresh is; the frame's brightness with a border;
   // the pixels changed by texture or colour.
   cv::Mat texture_model_[4];
-  int texture_rows_fresh_ = 0;   // 0: texture_model_ must be computed whole
+  bool texture_model_valid_ = false;  // false: texture_model_ must be computed whole
   int texture_refresh_row_ = 0;  // the first row the next frame refreshes
   std::vector<float> row_scratch_;
   cv::Mat padded_s_;

@@ -148,7 +148,8 @@ cv::Mat sceneWithCamouflagedHead(const cv::Mat& bg, const cv::Rect& shirt, const
   for (const cv::Rect& r : {head, patch})
     for (int y = r.y; y < r.br().y; ++y)
       for (int x = r.x; x < r.br().x; ++x) {
-        const double u = (x - r.x - r.width / 2.0) / r.width, v = (y - r.y - r.height / 2.0) / r.height;
+        const double u = (x - r.x - r.width / 2.0) / r.width;
+        const double v = (y - r.y - r.height / 2.0) / r.height;
         const double shade = 1.04 - 0.16 * (u * u + v * v);
         scene.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(122 * shade),
                                               cv::saturate_cast<uchar>(150 * shade),
