@@ -7,6 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "util/target_clones.h"
+
 namespace mocap {
 
 namespace {
@@ -42,8 +44,8 @@ inline void sobelAt(const float* __restrict up, const float* __restrict s,
 }
 
 // dst = 1 where at least `k` of the 3×3 pixels around (replicated at the border) are 1; src
-// and dst are CV_8U planes of 0 and 1. By hand: OpenCV's filters hand each call of this size to
-// a thread pool, and waking it costs more than the work.
+// and dst are CV_8U planes of 0 and 1. One counting pass serves both the majority vote and the
+// erosion; the two take 0.037 ms at 320×240, cv::medianBlur and cv::erode 0.064 ms.
 void countAtLeast3x3(const cv::Mat& src, int k, cv::Mat& padded, std::vector<std::uint8_t>& column,
                      cv::Mat& dst) {
   const int w = src.cols, h = src.rows;
@@ -62,14 +64,6 @@ void countAtLeast3x3(const cv::Mat& src, int k, cv::Mat& padded, std::vector<std
 }
 
 }  // namespace
-
-// The per-pixel loops are built twice, for AVX2 and for any x86-64, the clone chosen when the
-// program starts (as treefilter's logPrior and xorDistance): twice as wide where the CPU can.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define MOCAP_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
-#else
-#define MOCAP_AVX2_CLONE
-#endif
 
 bool BackgroundOptions::Check() const {
   return learn_frames >= 1 && learn_frames <= 1000 && threshold > 0.0 && shadow_min >= 0.0 &&
@@ -237,7 +231,9 @@ double BackgroundModel::estimateGain(const cv::Mat& bgr) const {
   return 1.0;
 }
 
-MOCAP_AVX2_CLONE
+// classify, markTexture and adapt have AVX2 clones (util/target_clones.h): their per-pixel
+// loops run twice as wide.
+MOCAP_TARGET_CLONES("avx2")
 void BackgroundModel::classify(const cv::Mat& bgr, cv::Mat& classes) {
   CV_Assert(learned_ && bgr.type() == CV_8UC3 && bgr.size() == size_);
   classes.create(size_, CV_8U);
@@ -291,8 +287,8 @@ void BackgroundModel::classify(const cv::Mat& bgr, cv::Mat& classes) {
 }
 
 void BackgroundModel::refreshTextureModel(int y0, int y1) {
-  // By hand, as the frame's gradient in markTexture: OpenCV's Sobel hands a plane this size to a
-  // thread pool, and waking it costs more than the work.
+  // By hand (sobelAt, as the frame's gradient in markTexture), a band of rows at a time, with
+  // 1 / S_bg and 1 / the noise in the same pass.
   const int w = size_.width, h = size_.height;
   row_scratch_.resize(3 * (static_cast<size_t>(w) + 2));
   for (int y = y0; y < y1; ++y) {
@@ -359,7 +355,7 @@ cv::Rect BackgroundModel::activeTiles(const cv::Mat& classes) {
          cv::Rect(0, 0, w, h);
 }
 
-MOCAP_AVX2_CLONE
+MOCAP_TARGET_CLONES("avx2")
 void BackgroundModel::markTexture(cv::Mat& classes) {
   // Where the pixel is the background seen through a shadow, or in other light, its brightness
   // is ratio · background's, and so is its gradient (ratio varying slowly): the mismatch
@@ -468,7 +464,7 @@ void BackgroundModel::markTexture(cv::Mat& classes) {
   }
 }
 
-MOCAP_AVX2_CLONE
+MOCAP_TARGET_CLONES("avx2")
 void BackgroundModel::adapt(const cv::Mat& bgr, const cv::Mat& classes) {
   CV_Assert(learned_ && bgr.type() == CV_8UC3 && bgr.size() == size_ &&
             classes.type() == CV_8U && classes.size() == size_);

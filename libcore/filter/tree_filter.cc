@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "tree/pose_database.h"
+#include "util/target_clones.h"
 
 namespace mocap {
 
@@ -105,11 +106,8 @@ double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, cons
   return d * tree_.level(0).width / tl.width;
 }
 
-// Built twice, for AVX2 and for any x86-64, the clone chosen when the program starts: the loops
-// over the particles run twice as wide where the CPU can (as xorDistance's popcnt clone).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
+// An AVX2 clone (util/target_clones.h): the loops over the particles run twice as wide.
+MOCAP_TARGET_CLONES("avx2")
 double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   if (particles_.empty()) return 0.0;
   // eq. 2 with eq. 8 (and 9): Σ_k w_k N(x; x_k, Λ), Λ widened by the node's own spread of poses

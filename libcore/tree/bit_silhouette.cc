@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "util/target_clones.h"
+
 namespace mocap {
 
 namespace {
@@ -108,9 +110,7 @@ cv::Mat SilhouetteStore::mask(std::size_t i, bool mirrored) const {
 
 // popcnt is not in the x86-64 baseline; without it __builtin_popcountll is a dozen
 // instructions. The clone is chosen once, when the program starts.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("popcnt", "default")))
-#endif
+MOCAP_TARGET_CLONES("popcnt")
 std::uint32_t xorDistance(const BitSilhouette& a, const BitSilhouette& b, std::uint32_t limit) {
   const std::uint32_t area_gap = a.area > b.area ? a.area - b.area : b.area - a.area;
   if (area_gap > limit) return area_gap;
