@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <cstring>
 #include <stdexcept>
 
 #include "tree/pose_database.h"
@@ -54,7 +55,17 @@ TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const Fil
   }
   const TreeLevel& top = tree_.level(0);
   top_poses_.reserve(top.node_count);
-  for (std::uint32_t i = 0; i < top.node_count; ++i) top_poses_.push_back(tree_.pose(top.first_node + i));
+  top_spread2_.resize(top.node_count);
+  for (std::uint32_t i = 0; i < top.node_count; ++i) {
+    const std::uint32_t n = top.first_node + i;
+    top_poses_.push_back(tree_.pose(n));
+    for (int p = 0; p < kNumBodyParts; ++p) {
+      const float spread = tree_.poseSpread(n, static_cast<BodyPart>(p));
+      top_spread2_[i][p] = spread * spread;
+    }
+    const float root_spread = tree_.rootRotationSpread(n);
+    top_spread2_[i][kNumBodyParts] = root_spread * root_spread;
+  }
 }
 
 void TreeFilter::setOptions(const FilterOptions& options) {
@@ -100,13 +111,55 @@ double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, cons
                             int level) const {
   const TreeLevel& tl = tree_.level(level);
   const LevelMap map = LevelMap::make(placement, cv::Size(tl.width, tl.height), canonical_, obs, level);
-  const double d = mappedDistance(obs.levels[level], map, [&](auto&& emit) { tree_.forEachSpan(node, emit); });
+  const double d = mappedDistance(obs.levels[level], map, [&](auto&& emit) MOCAP_SPANCODE_INLINE_LAMBDA { tree_.forEachSpan(node, emit); });
   // Distances grow with the level's resolution (D(S) is in level pixels); on the scale of the
   // coarsest level one σ serves all levels.
   return d * tree_.level(0).width / tl.width;
 }
 
-// An AVX2 clone (util/target_clones.h): the loops over the particles run twice as wide.
+namespace {
+
+// Eight particles' floats, one SIMD register wide where the CPU has AVX (GCC's and Clang's
+// vector extension; elsewhere two SSE registers).
+typedef float Lanes __attribute__((vector_size(32)));
+typedef std::int32_t IntLanes __attribute__((vector_size(32)));
+constexpr int kLanes = 8;
+
+Lanes load(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+Lanes broadcast(float x) { return Lanes{x, x, x, x, x, x, x, x}; }
+Lanes absolute(Lanes v) { return reinterpret_cast<Lanes>(reinterpret_cast<IntLanes>(v) & 0x7fffffff); }
+Lanes minimum(Lanes a, Lanes b) { return a < b ? a : b; }
+Lanes maximum(Lanes a, Lanes b) { return a < b ? b : a; }
+
+// transitionJoints() but the root, grouped by body part: t[first[p]] .. t[first[p + 1] − 1] are
+// the positions in transitionJoints() of part p's joints, in order.
+struct PartJoints {
+  std::array<int, kNumJoints> t{};
+  std::array<int, kNumBodyParts + 1> first{};
+};
+const PartJoints& partJoints() {
+  static const PartJoints groups = [] {
+    PartJoints g;
+    const std::vector<int>& joints = transitionJoints();
+    int n = 0;
+    for (int p = 0; p < kNumBodyParts; ++p) {
+      g.first[p] = n;
+      for (std::size_t t = 0; t < joints.size(); ++t)
+        if (joints[t] != 0 && index(kJointParts[joints[t]]) == p) g.t[n++] = static_cast<int>(t);
+    }
+    g.first[kNumBodyParts] = n;
+    return g;
+  }();
+  return groups;
+}
+
+}  // namespace
+
+// An AVX2 clone (util/target_clones.h): the loops over the particles run eight lanes wide.
 MOCAP_TARGET_CLONES("avx2")
 double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   if (particles_.empty()) return 0.0;
@@ -121,49 +174,53 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   // the prior is what keeps the track from flipping front to back. log((1 − f)·e^(−x) + f) is
   // taken as max(log(1 − f) − x, log f), within log 2.
   //
-  // The squared distances are partDistances2's (θ² ≈ 8·(1 − |q·q'|)), for all particles at
-  // once: the loops over k run in SIMD lanes.
+  // The squared distances are partDistances2's (θ² ≈ 8·(1 − |q·q'|)), for eight particles at
+  // once in SIMD lanes, part by part so that each part's sum stays in a register.
   // frame_sigma2_: eq. 8's (or 9's) σ² for this frame, with the tree's spacing, set by step()
-  std::array<float, kNumBodyParts> inv_part;
-  for (int p = 0; p < kNumBodyParts; ++p) {
-    const float spread = node == kNoTreeNode ? 0.0f : tree_.poseSpread(node, static_cast<BodyPart>(p));
-    inv_part[p] = 8.0f / (frame_sigma2_[p] + spread * spread);
-  }
-  const float root_spread = node == kNoTreeNode ? 0.0f : tree_.rootRotationSpread(node);
-  const float inv_root = 8.0f / (static_cast<float>(root_sigma2_) + root_spread * root_spread);
-  const int count = static_cast<int>(particles_.size());
-  alignas(32) float parts[kNumBodyParts][64];
-  alignas(32) float root[64];
-  for (auto& part : parts) std::fill(part, part + count, 0.0f);
-  std::fill(root, root + count, 0.0f);
-  const std::vector<int>& joints = transitionJoints();
-  for (size_t t = 0; t < joints.size(); ++t) {
-    const int j = joints[t];
-    const glm::quat& a = pose.rotations[j];
-    const float* __restrict qw = rotations_[4 * t].data();
-    const float* __restrict qx = rotations_[4 * t + 1].data();
-    const float* __restrict qy = rotations_[4 * t + 2].data();
-    const float* __restrict qz = rotations_[4 * t + 3].data();
-    const float inv = j == 0 ? inv_root : inv_part[index(kJointParts[j])];
-    float* __restrict out = j == 0 ? root : parts[index(kJointParts[j])];
-    for (int k = 0; k < count; ++k) {
-      const float d = std::fabs(a.w * qw[k] + a.x * qx[k] + a.y * qy[k] + a.z * qz[k]);
-      out[k] += inv * (1.0f - std::min(d, 1.0f));
+  const std::array<float, kNumBodyParts + 1>* spread2 = nullptr;
+  if (node != kNoTreeNode && node - tree_.level(0).first_node < top_spread2_.size())
+    spread2 = &top_spread2_[node - tree_.level(0).first_node];
+  std::array<float, kNumBodyParts + 1> own;
+  if (node != kNoTreeNode && !spread2) {
+    for (int p = 0; p < kNumBodyParts; ++p) {
+      const float spread = tree_.poseSpread(node, static_cast<BodyPart>(p));
+      own[p] = spread * spread;
     }
+    const float root_spread = tree_.rootRotationSpread(node);
+    own[kNumBodyParts] = root_spread * root_spread;
+    spread2 = &own;
   }
+  std::array<float, kNumBodyParts> inv_part;
+  for (int p = 0; p < kNumBodyParts; ++p) inv_part[p] = 8.0f / (frame_sigma2_[p] + (spread2 ? (*spread2)[p] : 0.0f));
+  const float inv_root = 8.0f / (static_cast<float>(root_sigma2_) + (spread2 ? (*spread2)[kNumBodyParts] : 0.0f));
   const float keep = static_cast<float>(std::log1p(-options_.part_floor));
-  const float floor = static_cast<float>(std::log(options_.part_floor));
-  const float body_floor = static_cast<float>(std::log(options_.prior_floor));
+  const Lanes floor = broadcast(static_cast<float>(std::log(options_.part_floor)));
+  const Lanes body_floor = broadcast(static_cast<float>(std::log(options_.prior_floor)));
+  const Lanes one = broadcast(1.0f);
+  const PartJoints& groups = partJoints();
+  const std::vector<int>& joints = transitionJoints();
+  // 1 − |q·q'| of the t-th joint of transitionJoints() against lanes [k, k + 8)
+  auto gap = [&](int t, int k) {
+    const glm::quat& a = pose.rotations[joints[t]];
+    const Lanes d = a.w * load(&rotations_[4 * t][k]) + a.x * load(&rotations_[4 * t + 1][k]) +
+                    a.y * load(&rotations_[4 * t + 2][k]) + a.z * load(&rotations_[4 * t + 3][k]);
+    return one - minimum(absolute(d), one);
+  };
+  const int count = static_cast<int>(particles_.size());
   alignas(32) float terms[64];
-  for (int k = 0; k < count; ++k) terms[k] = 0.0f;
-  for (const auto& part : parts)
-    for (int k = 0; k < count; ++k) terms[k] += std::max(keep - 0.5f * part[k], floor);
+  for (int k = 0; k < count; k += kLanes) {
+    Lanes body = broadcast(0.0f);
+    for (int p = 0; p < kNumBodyParts; ++p) {
+      Lanes part = broadcast(0.0f);
+      for (int i = groups.first[p]; i < groups.first[p + 1]; ++i) part += inv_part[p] * gap(groups.t[i], k);
+      body += maximum(keep - 0.5f * part, floor);
+    }
+    const Lanes term = load(&log_weights_[k]) - 0.5f * (inv_root * gap(0, k)) + maximum(body, body_floor);
+    std::memcpy(&terms[k], &term, sizeof term);
+  }
   // Σ_k w_k·(...) as a log-sum-exp over the particles, in float (the terms are floats).
   float top = -std::numeric_limits<float>::infinity();
-  for (int k = 0; k < count; ++k) {
-    terms[k] = log_weights_[k] - 0.5f * root[k] + std::max(terms[k], body_floor);
-    top = std::max(top, terms[k]);
-  }
+  for (int k = 0; k < count; ++k) top = std::max(top, terms[k]);
   float sum = 0.0f;
   for (int k = 0; k < count; ++k) sum += std::exp(terms[k] - top);
   return static_cast<double>(top) + std::log(static_cast<double>(sum));

@@ -142,6 +142,7 @@ class TreeFilter {
   cv::Size canonical_;
   std::vector<NodeBox> boxes_;     // per node
   std::vector<Pose> top_poses_;    // decoded poses of the top level, for the prior
+  std::vector<std::array<float, kNumBodyParts + 1>> top_spread2_;  // their spreads², parts then root
   std::vector<Particle> particles_;
   // The particles' rotations of the joints eq. 8 compares, component-major — [4·t + c][k]
   // for the t-th joint of transitionJoints(), component c (w, x, y, z), particle k — so that

@@ -138,10 +138,14 @@ inline bool delta16(const std::uint8_t*& s, const std::uint8_t* end, int& value)
 /// above's.
 // Always inlined: the caller's f is then part of the loop, and what it accumulates stays in
 // registers (called, a sum captured by reference goes through memory at every run).
+// MOCAP_SPANCODE_INLINE_LAMBDA does the same for a lambda that calls it, placed after its
+// parameter list.
 #if defined(__GNUC__)
 #define MOCAP_SPANCODE_INLINE inline __attribute__((always_inline))
+#define MOCAP_SPANCODE_INLINE_LAMBDA __attribute__((always_inline))
 #else
 #define MOCAP_SPANCODE_INLINE inline
+#define MOCAP_SPANCODE_INLINE_LAMBDA
 #endif
 template <bool kChecked, bool kMirrored, class F>
 MOCAP_SPANCODE_INLINE bool decode(const std::uint8_t* data, std::size_t bytes, int top, int bottom, int width, F&& f) {

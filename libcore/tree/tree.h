@@ -133,9 +133,10 @@ class Tree {
 
   /// @brief The node's silhouette at its level's resolution, row by row: calls
   /// f(row, x0, x1) for every run [x0, x1) of foreground, rows in increasing order, runs in
-  /// increasing x within a row. A few nanoseconds a run (docs/tree.md).
+  /// increasing x within a row. A few nanoseconds a run (docs/tree.md). Always inlined, as the
+  /// decoder is: what f accumulates then stays in the caller's registers.
   template <class F>
-  void forEachSpan(std::uint32_t n, F&& f) const {
+  MOCAP_SPANCODE_INLINE void forEachSpan(std::uint32_t n, F&& f) const {
     const Ref r = ref(n);
     const std::uint8_t* code = silhouettes_ + r.rec->silhouette_offset;
     const int width = levels_[static_cast<std::size_t>(r.level)].width;

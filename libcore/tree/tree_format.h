@@ -130,29 +130,40 @@ inline std::uint32_t packQuat(const glm::quat& q_in) {
   return bits;
 }
 
+namespace detail {
+// A stored component's value for each of its 1,024 codes, as unpackQuat computes it.
+struct QuatComponents {
+  float value[1024];
+  constexpr QuatComponents() : value() {
+    for (int i = 0; i < 1024; ++i) value[i] = ((static_cast<float>(i) / 1023.0f) - 0.5f) * 1.41421356f;
+  }
+};
+inline constexpr QuatComponents kQuatComponents;
+}  // namespace detail
+
 /// @brief The three stored components' squared norm must not exceed 1 by more than rounding.
 inline float packedQuatSmallNorm(std::uint32_t bits) {
   float s = 0.0f;
   for (int shift = 20; shift >= 0; shift -= 10) {
-    const float v = ((static_cast<float>((bits >> shift) & 1023u) / 1023.0f) - 0.5f) * 1.41421356f;
+    const float v = detail::kQuatComponents.value[(bits >> shift) & 1023u];
     s += v * v;
   }
   return s;
 }
 
 inline glm::quat unpackQuat(std::uint32_t bits) {
-  const int largest = static_cast<int>(bits >> 30);
-  float c[4];
-  float s = 0.0f;
-  int shift = 20;
-  for (int i = 0; i < 4; ++i) {
-    if (i == largest) continue;
-    c[i] = ((static_cast<float>((bits >> shift) & 1023u) / 1023.0f) - 0.5f) * 1.41421356f;
-    s += c[i] * c[i];
-    shift -= 10;
+  // the three stored components, in order, and the largest one's place among the four
+  const float a = detail::kQuatComponents.value[(bits >> 20) & 1023u];
+  const float b = detail::kQuatComponents.value[(bits >> 10) & 1023u];
+  const float c = detail::kQuatComponents.value[bits & 1023u];
+  const float s = a * a + b * b + c * c;
+  const float l = std::sqrt(s < 1.0f ? 1.0f - s : 0.0f);
+  switch (bits >> 30) {
+    case 0: return glm::normalize(glm::quat(l, a, b, c));
+    case 1: return glm::normalize(glm::quat(a, l, b, c));
+    case 2: return glm::normalize(glm::quat(a, b, l, c));
+    default: return glm::normalize(glm::quat(a, b, c, l));
   }
-  c[largest] = std::sqrt(s < 1.0f ? 1.0f - s : 0.0f);
-  return glm::normalize(glm::quat(c[0], c[1], c[2], c[3]));
 }
 
 /// @brief The file's checksum: a 64-bit multiply–xorshift hash over 8-byte words in four

@@ -1,0 +1,156 @@
+// The tracker alone, without GStreamer: TreeFilter::step timed frame by frame on a clip rendered
+// by the synthetic scene and cut out by the background model, as mocapsrc ! bgsubtract !
+// silpyramid ! treefilter would, with DM2's occlusion test between frames (not timed). A
+// benchmark, not a test: it prints numbers. For working on the tracker's speed: the frames are
+// made once, then tracked `--repeat` times; each frame's time is the fastest of the repeats, so
+// that a busy moment of the machine does not count. It also prints the 2D error against the
+// truth and a checksum of the chosen leaves, which a change that should not alter the results
+// must leave as it was.
+//
+//   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
+//                     [--distance MM]
+#include <algorithm>
+#include <numeric>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "background/background_model.h"
+#include "background/silhouette_mask.h"
+#include "body/body_model.h"
+#include "filter/observation.h"
+#include "filter/occlusion.h"
+#include "filter/tree_filter.h"
+#include "mocap/retarget.h"
+#include "render/renderer.h"
+#include "synth/scene.h"
+#include "tree/pose_database.h"
+#include "tree/tree.h"
+#include "util/data_path.h"
+
+using namespace mocap;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Frame {
+  Observation observation;
+  std::array<glm::vec2, kNumJoints> truth{};
+  bool present = false;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string tree_path = defaultTreePath(kDefaultBodyName), motion_name = "01_01";
+  int frames = 240, skip = 40, repeat = 3;
+  double distance = 6000.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--tree" && has_value) tree_path = argv[++i];
+    else if (a == "--motion" && has_value) motion_name = argv[++i];
+    else if (a == "--frames" && has_value) frames = std::atoi(argv[++i]);
+    else if (a == "--skip" && has_value) skip = std::atoi(argv[++i]);
+    else if (a == "--repeat" && has_value) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--distance" && has_value) distance = std::atof(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
+                   "[--repeat N] [--distance MM]\n", argv[0]);
+      return 2;
+    }
+  }
+  const Tree tree = Tree::load(tree_path);
+  BodyModel body = loadBodyModel(tree.body());
+  const std::string motion_path =
+      motion_name.find('/') != std::string::npos ? motion_name : bundledMotionPath(motion_name);
+  Motion motion = loadMotion(motion_path, body.skeleton, MotionLoadOptions());
+
+  // The frames: mocapsrc's defaults of the speed benchmark (lead-in 1 s, noise 3, the street).
+  SceneOptions scene_options;
+  scene_options.lead_in = 1.0;
+  scene_options.sensor_noise = 3.0f;
+  scene_options.seed = 3;
+  const cv::Mat background = cv::imread(dataPath("scenes/vtest/background.png"), cv::IMREAD_COLOR);
+  cv::Mat background_rgb;
+  cv::cvtColor(background, background_rgb, cv::COLOR_BGR2RGB);
+  SyntheticScene scene(body, std::move(motion), background_rgb, scene_options);
+  Camera camera = Camera::standard(320, 240);
+  camera.placement.distance = static_cast<float>(distance);
+  Renderer renderer;
+  BackgroundOptions background_options;
+  background_options.learn_frames = 30;
+  BackgroundModel model(cv::Size(320, 240), background_options);
+  const MaskCleanupOptions cleanup;
+  std::vector<Frame> clip;
+  cv::Mat rgb, bgr, classes;
+  for (int f = 0; static_cast<int>(clip.size()) < frames; ++f) {
+    SceneTruth truth;
+    if (!scene.render(f / 30.0, static_cast<std::uint64_t>(f), camera, renderer, rgb, truth)) break;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    if (!model.learned()) {
+      model.addLearningFrame(bgr);
+      continue;
+    }
+    model.classify(bgr, classes);
+    cv::Mat mask = cv::Mat::zeros(bgr.size(), CV_8U);
+    extractSilhouette(classes, cleanup, mask);
+    classes.setTo(static_cast<int>(PixelClass::kForeground), mask);
+    model.adapt(bgr, classes);
+    if (!truth.present) continue;
+    Frame frame;
+    frame.observation = observeMask(mask);
+    frame.truth = truth.joints_image;
+    frame.present = true;
+    clip.push_back(std::move(frame));
+  }
+  std::printf("tree %s: %u nodes; %zu frames of %s, the first %d not timed, best of %d runs\n",
+              tree_path.c_str(), tree.nodeCount(), clip.size(), motion_name.c_str(), skip, repeat);
+
+  std::vector<double> best(clip.size(), 1e30);
+  double error = 0.0;
+  unsigned long long checksum = 0;
+  int evaluated = 0, posed = 0;
+  OcclusionTest occlusion(body, tree.camera());
+  for (int r = 0; r < repeat; ++r) {
+    TreeFilter filter(tree, body.skeleton, FilterOptions());
+    std::array<bool, kNumBodyParts> hidden{};
+    error = 0.0;
+    checksum = 0;
+    evaluated = posed = 0;
+    for (std::size_t i = 0; i < clip.size(); ++i) {
+      const auto start = Clock::now();
+      const Estimate e = filter.step(clip[i].observation, &hidden);
+      best[i] = std::min(best[i], std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+      hidden = e.has_pose ? occlusion.hiddenParts(e.pose) : std::array<bool, kNumBodyParts>{};
+      checksum = checksum * 1000003ULL + e.node * 131ULL + e.member;
+      if (!e.has_pose) continue;
+      ++posed;
+      evaluated += e.evaluated;
+      double sum = 0.0;
+      for (int j = 0; j < kNumJoints; ++j) sum += glm::length(e.joints_working[j] - clip[i].truth[j]);
+      error += sum / kNumJoints;
+    }
+  }
+  std::vector<double> timed(best.begin() + std::min<std::size_t>(skip, best.size()), best.end());
+  std::printf("step: median %.3f ms, p95 %.3f ms, mean %.3f ms over %zu frames\n", percentile(timed, 0.5),
+              percentile(timed, 0.95),
+              timed.empty() ? 0.0 : std::accumulate(timed.begin(), timed.end(), 0.0) / timed.size(), timed.size());
+  std::printf("posed %d of %zu, mean 2D error %.3f px, %.0f likelihoods a frame, checksum %016llx\n", posed,
+              clip.size(), posed ? error / posed : 0.0, posed ? static_cast<double>(evaluated) / posed : 0.0,
+              checksum);
+  return 0;
+}
