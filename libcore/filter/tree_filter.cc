@@ -120,20 +120,27 @@ double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, cons
 namespace {
 
 // Eight particles' floats, one SIMD register wide where the CPU has AVX (GCC's and Clang's
-// vector extension; elsewhere two SSE registers).
+// vector extension; elsewhere two SSE registers). The helpers that take and return them are
+// always inlined, so that no call passes them: GCC's warning that such calls' ABI depends on
+// AVX does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+#define MOCAP_LANES inline __attribute__((always_inline))
+#define MOCAP_LANES_LAMBDA __attribute__((always_inline))
 typedef float Lanes __attribute__((vector_size(32)));
 typedef std::int32_t IntLanes __attribute__((vector_size(32)));
 constexpr int kLanes = 8;
 
-Lanes load(const float* p) {
+MOCAP_LANES Lanes load(const float* p) {
   Lanes v;
   std::memcpy(&v, p, sizeof v);
   return v;
 }
-Lanes broadcast(float x) { return Lanes{x, x, x, x, x, x, x, x}; }
-Lanes absolute(Lanes v) { return reinterpret_cast<Lanes>(reinterpret_cast<IntLanes>(v) & 0x7fffffff); }
-Lanes minimum(Lanes a, Lanes b) { return a < b ? a : b; }
-Lanes maximum(Lanes a, Lanes b) { return a < b ? b : a; }
+MOCAP_LANES Lanes broadcast(float x) { return Lanes{x, x, x, x, x, x, x, x}; }
+MOCAP_LANES Lanes absolute(Lanes v) { return reinterpret_cast<Lanes>(reinterpret_cast<IntLanes>(v) & 0x7fffffff); }
+MOCAP_LANES Lanes minimum(Lanes a, Lanes b) { return a < b ? a : b; }
+MOCAP_LANES Lanes maximum(Lanes a, Lanes b) { return a < b ? b : a; }
 
 // transitionJoints() but the root, grouped by body part: t[first[p]] .. t[first[p + 1] − 1] are
 // the positions in transitionJoints() of part p's joints, in order.
@@ -200,7 +207,7 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   const PartJoints& groups = partJoints();
   const std::vector<int>& joints = transitionJoints();
   // 1 − |q·q'| of the t-th joint of transitionJoints() against lanes [k, k + 8)
-  auto gap = [&](int t, int k) {
+  auto gap = [&](int t, int k) MOCAP_LANES_LAMBDA {
     const glm::quat& a = pose.rotations[joints[t]];
     const Lanes d = a.w * load(&rotations_[4 * t][k]) + a.x * load(&rotations_[4 * t + 1][k]) +
                     a.y * load(&rotations_[4 * t + 2][k]) + a.z * load(&rotations_[4 * t + 3][k]);
