@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "silhouette/pyramid.h"
+#include "tree/span_code.h"
 
 namespace mocap {
 
@@ -95,9 +96,10 @@ struct LevelMap {
 
 /// @brief Σ_k w(k)·[S_i(k) ≠ S_m(k)] / |W| for a model silhouette given as spans of rows at a
 /// tree level, mapped onto `level` by `map`: the normalised weighted XOR of eq. 4-7. `for_each`
-/// calls its argument with (row, x0, x1) for every run of the model silhouette.
+/// calls its argument with (row, x0, x1) for every run of the model silhouette. Always inlined,
+/// like the span decoder it is used with (tree/span_code.h), into its caller.
 template <class ForEachSpan>
-double mappedDistance(const ObservedLevel& level, const LevelMap& map, ForEachSpan&& for_each) {
+MOCAP_SPANCODE_INLINE double mappedDistance(const ObservedLevel& level, const LevelMap& map, ForEachSpan&& for_each) {
   double sum = level.insideSum();
   double outside_pixels = 0.0;
   const int w = level.width(), h = level.height();

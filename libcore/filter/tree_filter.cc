@@ -107,6 +107,9 @@ Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int leve
   return p;
 }
 
+// An AVX2 clone (util/target_clones.h), with the span decoder and mappedDistance inlined into
+// it: the rounding of every run's mapped ends is then one instruction (SSE4.1's roundsd).
+MOCAP_TARGET_CLONES("avx2")
 double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
                             int level) const {
   const TreeLevel& tl = tree_.level(level);
@@ -235,6 +238,8 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
 
 void TreeFilter::gatherRotations() {
   const std::vector<int>& joints = transitionJoints();
+  // (the lanes beyond the last particle, up to a multiple of eight, weigh nothing)
+  log_weights_.fill(-std::numeric_limits<float>::infinity());
   for (size_t k = 0; k < particles_.size(); ++k) log_weights_[k] = static_cast<float>(particles_[k].log_weight);
   rotations_.resize(4 * joints.size());
   for (size_t k = 0; k < particles_.size(); ++k)
@@ -245,6 +250,29 @@ void TreeFilter::gatherRotations() {
       rotations_[4 * t + 2][k] = q.y;
       rotations_[4 * t + 3][k] = q.z;
     }
+}
+
+// An AVX2 clone, as logPrior.
+MOCAP_TARGET_CLONES("avx2")
+void TreeFilter::rootTerms(std::vector<float>& terms) const {
+  // max_k (log w_k − ½·θ²_root/σ²) of each top-level node, computed as logPrior computes it
+  const std::size_t n = top_poses_.size();
+  terms.resize(n);
+  const int count = static_cast<int>(particles_.size());
+  const Lanes one = broadcast(1.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::quat& a = top_poses_[i].rotations[0];
+    const float inv = 8.0f / (static_cast<float>(root_sigma2_) + top_spread2_[i][kNumBodyParts]);
+    Lanes best = broadcast(-std::numeric_limits<float>::infinity());
+    for (int k = 0; k < count; k += kLanes) {
+      const Lanes d = a.w * load(&rotations_[0][k]) + a.x * load(&rotations_[1][k]) + a.y * load(&rotations_[2][k]) +
+                      a.z * load(&rotations_[3][k]);
+      best = maximum(best, load(&log_weights_[k]) - 0.5f * (inv * (one - minimum(absolute(d), one))));
+    }
+    float m = best[0];
+    for (int l = 1; l < kLanes; ++l) m = std::max(m, best[l]);
+    terms[i] = m;
+  }
 }
 
 void TreeFilter::topCandidates(std::vector<Candidate>& candidates) const {
@@ -260,21 +288,11 @@ void TreeFilter::topCandidates(std::vector<Candidate>& candidates) const {
   const double keep_part = std::log1p(-options_.part_floor), body_floor = std::log(options_.prior_floor);
   const double body_max = std::max(kNumBodyParts * keep_part, body_floor) +
                           std::log(static_cast<double>(particles_.size())) + 1e-3;  // + float rounding
-  std::vector<double> root_term(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const glm::quat& a = top_poses_[i].rotations[0];
-    const double spread = tree_.rootRotationSpread(top.first_node + static_cast<std::uint32_t>(i));
-    const double inv = 8.0 / (root_sigma2_ + spread * spread);
-    double best = kNegInf;
-    for (std::size_t k = 0; k < particles_.size(); ++k) {
-      const double d = std::min(1.0f, std::fabs(glm::dot(a, particles_[k].pose.rotations[0])));
-      best = std::max(best, particles_[k].log_weight - 0.5 * inv * (1.0 - d));
-    }
-    root_term[i] = best;
-  }
-  std::vector<double> sorted = root_term;
-  std::nth_element(sorted.begin(), sorted.begin() + (keep - 1), sorted.end(), std::greater<double>());
-  const double threshold = sorted[keep - 1] + body_floor;  // the keep-th best lower bound
+  std::vector<float> root_term;
+  rootTerms(root_term);
+  std::vector<float> sorted = root_term;
+  std::nth_element(sorted.begin(), sorted.begin() + (keep - 1), sorted.end(), std::greater<float>());
+  const double threshold = sorted[keep - 1] + body_floor - 1e-3;  // the keep-th best lower bound
   std::vector<std::pair<double, std::uint32_t>> priors;
   for (std::size_t i = 0; i < n; ++i) {
     if (root_term[i] + body_max < threshold) continue;
