@@ -10,6 +10,9 @@ libcore_deps = [opencv_dep, glm_dep, threads_dep]
 libcore_args = [
   # lets the compiler if-convert and vectorise the per-pixel loops; nothing here uses FP traps
   '-fno-trapping-math',
+  # util/lanes.h passes SIMD vectors by value to always-inlined helpers; GCC's note that such
+  # calls' ABI depends on AVX concerns calls between files, which never pass them
+  '-Wno-psabi',
   '-DMOCAP_SOURCE_DATA_DIR="@0@"'.format(meson.project_source_root() / 'models'),
   '-DMOCAP_INSTALLED_DATA_DIR="@0@"'.format(mocap_datadir),
 ]

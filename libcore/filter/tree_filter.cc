@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "tree/pose_database.h"
+#include "util/lanes.h"
 #include "util/target_clones.h"
 
 namespace mocap {
@@ -122,29 +123,6 @@ double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, cons
 
 namespace {
 
-// Eight particles' floats, one SIMD register wide where the CPU has AVX (GCC's and Clang's
-// vector extension; elsewhere two SSE registers). The helpers that take and return them are
-// always inlined, so that no call passes them: GCC's warning that such calls' ABI depends on
-// AVX does not apply.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
-#define MOCAP_LANES inline __attribute__((always_inline))
-#define MOCAP_LANES_LAMBDA __attribute__((always_inline))
-typedef float Lanes __attribute__((vector_size(32)));
-typedef std::int32_t IntLanes __attribute__((vector_size(32)));
-constexpr int kLanes = 8;
-
-MOCAP_LANES Lanes load(const float* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-MOCAP_LANES Lanes broadcast(float x) { return Lanes{x, x, x, x, x, x, x, x}; }
-MOCAP_LANES Lanes absolute(Lanes v) { return reinterpret_cast<Lanes>(reinterpret_cast<IntLanes>(v) & 0x7fffffff); }
-MOCAP_LANES Lanes minimum(Lanes a, Lanes b) { return a < b ? a : b; }
-MOCAP_LANES Lanes maximum(Lanes a, Lanes b) { return a < b ? b : a; }
-
 // transitionJoints() but the root, grouped by body part: t[first[p]] .. t[first[p + 1] − 1] are
 // the positions in transitionJoints() of part p's joints, in order.
 struct PartJoints {
@@ -210,7 +188,7 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   const PartJoints& groups = partJoints();
   const std::vector<int>& joints = transitionJoints();
   // 1 − |q·q'| of the t-th joint of transitionJoints() against lanes [k, k + 8)
-  auto gap = [&](int t, int k) MOCAP_LANES_LAMBDA {
+  auto gap = [&](int t, int k) MOCAP_LANES_INLINE_LAMBDA {
     const glm::quat& a = pose.rotations[joints[t]];
     const Lanes d = a.w * load(&rotations_[4 * t][k]) + a.x * load(&rotations_[4 * t + 1][k]) +
                     a.y * load(&rotations_[4 * t + 2][k]) + a.z * load(&rotations_[4 * t + 3][k]);
@@ -218,7 +196,8 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   };
   const int count = static_cast<int>(particles_.size());
   alignas(32) float terms[64];
-  for (int k = 0; k < count; k += kLanes) {
+  int k = 0;
+  do {
     Lanes body = broadcast(0.0f);
     for (int p = 0; p < kNumBodyParts; ++p) {
       Lanes part = broadcast(0.0f);
@@ -227,12 +206,18 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
     }
     const Lanes term = load(&log_weights_[k]) - 0.5f * (inv_root * gap(0, k)) + maximum(body, body_floor);
     std::memcpy(&terms[k], &term, sizeof term);
-  }
-  // Σ_k w_k·(...) as a log-sum-exp over the particles, in float (the terms are floats).
-  float top = -std::numeric_limits<float>::infinity();
-  for (int k = 0; k < count; ++k) top = std::max(top, terms[k]);
+    k += kLanes;
+  } while (k < count);
+  // Σ_k w_k·(...) as a log-sum-exp over the particles, in float (the terms are floats; those
+  // of the lanes beyond the last particle are −∞).
+  Lanes top_lanes = load(&terms[0]);
+  for (int k = kLanes; k < count; k += kLanes) top_lanes = maximum(top_lanes, load(&terms[k]));
+  float top = top_lanes[0];
+  for (int l = 1; l < kLanes; ++l) top = std::max(top, top_lanes[l]);
+  Lanes sum_lanes = broadcast(0.0f);
+  for (int k = 0; k < count; k += kLanes) sum_lanes += exponential(load(&terms[k]) - top);
   float sum = 0.0f;
-  for (int k = 0; k < count; ++k) sum += std::exp(terms[k] - top);
+  for (int l = 0; l < kLanes; ++l) sum += sum_lanes[l];
   return static_cast<double>(top) + std::log(static_cast<double>(sum));
 }
 

@@ -1,0 +1,54 @@
+// Eight floats in one SIMD register where the CPU has AVX, two SSE registers elsewhere (GCC's
+// and Clang's vector extension), and the few operations the tracker's per-particle loops need:
+// functions built for both (util/target_clones.h) run them eight lanes wide.
+//
+// The helpers take and return vectors by value and are always inlined, so that no call passes
+// one: GCC's note that such calls' ABI depends on AVX does not apply (libcore builds with
+// -Wno-psabi).
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+#define MOCAP_LANES_INLINE inline __attribute__((always_inline))
+/// The same for a lambda, placed after its parameter list.
+#define MOCAP_LANES_INLINE_LAMBDA __attribute__((always_inline))
+
+namespace mocap {
+
+typedef float Lanes __attribute__((vector_size(32)));
+typedef std::int32_t IntLanes __attribute__((vector_size(32)));
+inline constexpr int kLanes = 8;
+
+/// Eight floats from p (no alignment needed).
+MOCAP_LANES_INLINE Lanes load(const float* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+MOCAP_LANES_INLINE Lanes broadcast(float x) { return Lanes{x, x, x, x, x, x, x, x}; }
+MOCAP_LANES_INLINE Lanes absolute(Lanes v) {
+  return reinterpret_cast<Lanes>(reinterpret_cast<IntLanes>(v) & 0x7fffffff);
+}
+MOCAP_LANES_INLINE Lanes minimum(Lanes a, Lanes b) { return a < b ? a : b; }
+MOCAP_LANES_INLINE Lanes maximum(Lanes a, Lanes b) { return a < b ? b : a; }
+
+/// e^x for x ≤ 0, within 2 ulp of the exact value; 0 below −87 and for −∞. As 2^n·e^r with
+/// |r| ≤ ½·ln 2 (ln 2 in two parts) and Cephes' degree-7 polynomial for e^r.
+MOCAP_LANES_INLINE Lanes exponential(Lanes x) {
+  const Lanes shifter = broadcast(12582912.0f);  // 1.5·2^23: adding it rounds to an integer
+  const Lanes n = (x * 1.44269504f + shifter) - shifter;
+  const Lanes r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
+  Lanes p = broadcast(1.9875691500e-4f);
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  const Lanes e = (p * r) * r + r + 1.0f;
+  const IntLanes scale = (__builtin_convertvector(n, IntLanes) + 127) << 23;
+  const Lanes result = e * reinterpret_cast<Lanes>(scale);
+  return x < -87.0f ? broadcast(0.0f) : result;
+}
+
+}  // namespace mocap
