@@ -132,6 +132,7 @@ struct State {
                                    started; 0: chosen) */
   bool warned_several = false;
   bool checked_levels = false;
+  mocap::Observation observation;  /* this frame's; its memory is reused by the next */
   Track & track () {
     return *tracks[active];
   }
@@ -397,23 +398,21 @@ gst_tree_filter_stop (GstBaseTransform * trans)
 }
 
 /* The observation of a frame, from the metas (views of their planes: nothing is copied but the
- * prefix sums the evaluation needs). */
-static mocap::Observation
-make_observation (const GstMocapPyramidMeta * pyramid, const GstMocapSilhouetteMeta * silhouette)
+ * prefix sums the evaluation needs), into the last frame's memory. */
+static void
+make_observation (const GstMocapPyramidMeta * pyramid, const GstMocapSilhouetteMeta * silhouette,
+    mocap::Observation & obs)
 {
-  mocap::Observation obs;
   obs.window = cv::Rect2d (pyramid->window.x, pyramid->window.y, pyramid->window.width,
       pyramid->window.height);
   obs.working = cv::Size ((int) pyramid->working_width, (int) pyramid->working_height);
-  if (silhouette) {
-    obs.person = cv::Rect (silhouette->person.x, silhouette->person.y, silhouette->person.width,
-        silhouette->person.height);
-    obs.blobs = (int) silhouette->n_blobs;
-  }
+  obs.person = silhouette ? cv::Rect (silhouette->person.x, silhouette->person.y,
+      silhouette->person.width, silhouette->person.height) : cv::Rect ();
+  obs.blobs = silhouette ? (int) silhouette->n_blobs : 0;
+  obs.levels.resize (pyramid->n_levels);
   for (guint l = 0; l < pyramid->n_levels; l++)
-    obs.levels.emplace_back (mocap::gst::planeMat (pyramid->levels[l].mask),
+    obs.levels[l].assign (mocap::gst::planeMat (pyramid->levels[l].mask),
         mocap::gst::planeMat (pyramid->levels[l].weight));
-  return obs;
 }
 
 static void
@@ -602,10 +601,10 @@ gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
     state->warned_several = true;
   }
 
-  mocap::Observation observation;
+  mocap::Observation & observation = state->observation;
   const bool ready = pyramid->state == GST_MOCAP_SILHOUETTE_READY;
   if (ready)
-    observation = make_observation (pyramid, silhouette);
+    make_observation (pyramid, silhouette, observation);
   const mocap::FilterOptions options = filter_options (settings, &filter->in_info);
   try {
     for (const auto & track : state->tracks) {

@@ -4,10 +4,18 @@
 
 namespace mocap {
 
-ObservedLevel::ObservedLevel(const cv::Mat& mask, const cv::Mat& weight)
-    : width_(mask.cols), height_(mask.rows) {
+ObservedLevel::ObservedLevel(const cv::Mat& mask, const cv::Mat& weight) { assign(mask, weight); }
+
+void ObservedLevel::assign(const cv::Mat& mask, const cv::Mat& weight) {
   CV_Assert(mask.type() == CV_8U && weight.type() == CV_32F && mask.size() == weight.size());
-  prefix_.assign(static_cast<size_t>(height_) * (width_ + 1), 0.0);
+  width_ = mask.cols;
+  height_ = mask.rows;
+  inside_sum_ = 0.0;
+  area_ = 0;
+  box_ = cv::Rect();
+  centroid_ = cv::Point2d();
+  // every element is written below: a level of the size before reuses its memory untouched
+  prefix_.resize(static_cast<size_t>(height_) * (width_ + 1));
   double sx = 0, sy = 0;
   int x0 = width_, y0 = height_, x1 = -1, y1 = -1;
   for (int y = 0; y < height_; ++y) {

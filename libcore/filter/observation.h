@@ -29,6 +29,9 @@ class ObservedLevel {
   /// size. A model pixel beyond the level's edges costs the largest weight on the edge: it is
   /// outside the observed silhouette, at least as far from it as the edge.
   ObservedLevel(const cv::Mat& mask, const cv::Mat& weight);
+  /// @brief The same for a new frame, in the memory of the last when the size is the same (a
+  /// stream's levels are: 0.8 MB of sums a frame at the default sizes).
+  void assign(const cv::Mat& mask, const cv::Mat& weight);
 
   int width() const { return width_; }
   int height() const { return height_; }

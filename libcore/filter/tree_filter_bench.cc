@@ -1,7 +1,8 @@
 // The tracker alone, without GStreamer: TreeFilter::step timed frame by frame on a clip rendered
 // by the synthetic scene and cut out by the background model, as mocapsrc ! bgsubtract !
 // silpyramid ! treefilter would, with DM2's occlusion test between frames (not timed). A
-// benchmark, not a test: it prints numbers. For working on the tracker's speed: the frames are
+// benchmark, not a test: it prints numbers. It also times making the observation from the
+// pyramid's planes (the prefix sums), which treefilter does each frame before the step. For working on the tracker's speed: the frames are
 // made once, then tracked `--repeat` times; each frame's time is the fastest of the repeats, so
 // that a busy moment of the machine does not count. It also prints the 2D error against the
 // truth and a checksum of the chosen leaves, which a change that should not alter the results
@@ -29,6 +30,7 @@
 #include "filter/tree_filter.h"
 #include "mocap/retarget.h"
 #include "render/renderer.h"
+#include "silhouette/pyramid.h"
 #include "synth/scene.h"
 #include "tree/pose_database.h"
 #include "tree/tree.h"
@@ -40,11 +42,26 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// What silpyramid attaches to a frame: the window and each level's mask and weights.
 struct Frame {
-  Observation observation;
+  std::vector<PyramidLevel> levels;
+  cv::Rect2d window;
+  cv::Size working;
+  cv::Rect person;
   std::array<glm::vec2, kNumJoints> truth{};
-  bool present = false;
 };
+
+// The observation of a frame as treefilter makes it from the metas: into `obs`, whose memory
+// the last frame's levels leave (reuse), or afresh.
+void observe(const Frame& frame, Observation& obs, bool reuse) {
+  if (!reuse) obs = Observation();
+  obs.window = frame.window;
+  obs.working = frame.working;
+  obs.person = frame.person;
+  obs.blobs = 1;
+  obs.levels.resize(frame.levels.size());
+  for (std::size_t l = 0; l < frame.levels.size(); ++l) obs.levels[l].assign(frame.levels[l].mask, frame.levels[l].weight);
+}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -112,15 +129,27 @@ int main(int argc, char** argv) {
     model.adapt(bgr, classes);
     if (!truth.present) continue;
     Frame frame;
-    frame.observation = observeMask(mask);
+    frame.working = mask.size();
+    frame.person = cv::boundingRect(mask);
+    if (frame.person.area() == 0) continue;
+    const PyramidOptions pyramid;
+    const cv::Rect window = pyramidWindow(frame.person, pyramid.levels[0], pyramid.margin);
+    frame.window = window;
+    for (const cv::Size& size : pyramid.levels) {
+      PyramidLevel level;
+      level.allocate(size);
+      resampleWindow(mask, window, level.mask);
+      computeLevel(level, pyramid);
+      frame.levels.push_back(std::move(level));
+    }
     frame.truth = truth.joints_image;
-    frame.present = true;
     clip.push_back(std::move(frame));
   }
   std::printf("tree %s: %u nodes; %zu frames of %s, the first %d not timed, best of %d runs\n",
               tree_path.c_str(), tree.nodeCount(), clip.size(), motion_name.c_str(), skip, repeat);
 
-  std::vector<double> best(clip.size(), 1e30);
+  std::vector<double> best(clip.size(), 1e30), fresh(clip.size(), 1e30), reused(clip.size(), 1e30);
+  Observation obs;
   double error = 0.0;
   unsigned long long checksum = 0;
   int evaluated = 0, posed = 0;
@@ -132,9 +161,18 @@ int main(int argc, char** argv) {
     checksum = 0;
     evaluated = posed = 0;
     for (std::size_t i = 0; i < clip.size(); ++i) {
-      const auto start = Clock::now();
-      const Estimate e = filter.step(clip[i].observation, &hidden);
-      best[i] = std::min(best[i], std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+      auto ms = [](Clock::time_point since) {
+        return std::chrono::duration<double, std::milli>(Clock::now() - since).count();
+      };
+      auto start = Clock::now();
+      observe(clip[i], obs, false);
+      fresh[i] = std::min(fresh[i], ms(start));
+      start = Clock::now();
+      observe(clip[i], obs, true);
+      reused[i] = std::min(reused[i], ms(start));
+      start = Clock::now();
+      const Estimate e = filter.step(obs, &hidden);
+      best[i] = std::min(best[i], ms(start));
       hidden = e.has_pose ? occlusion.hiddenParts(e.pose) : std::array<bool, kNumBodyParts>{};
       checksum = checksum * 1000003ULL + e.node * 131ULL + e.member;
       if (!e.has_pose) continue;
@@ -145,7 +183,12 @@ int main(int argc, char** argv) {
       error += sum / kNumJoints;
     }
   }
-  std::vector<double> timed(best.begin() + std::min<std::size_t>(skip, best.size()), best.end());
+  auto timed_part = [&](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + std::min<std::size_t>(skip, v.size()), v.end());
+  };
+  std::printf("observation from the levels: median %.3f ms afresh, %.3f ms in the last frame's memory\n",
+              percentile(timed_part(fresh), 0.5), percentile(timed_part(reused), 0.5));
+  const std::vector<double> timed = timed_part(best);
   std::printf("step: median %.3f ms, p95 %.3f ms, mean %.3f ms over %zu frames\n", percentile(timed, 0.5),
               percentile(timed, 0.95),
               timed.empty() ? 0.0 : std::accumulate(timed.begin(), timed.end(), 0.0) / timed.size(), timed.size());
