@@ -165,10 +165,10 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   // The squared distances are partDistances2's (θ² ≈ 8·(1 − |q·q'|)), for eight particles at
   // once in SIMD lanes, part by part so that each part's sum stays in a register.
   // frame_sigma2_: eq. 8's (or 9's) σ² for this frame, with the tree's spacing, set by step()
-  const std::array<float, kNumBodyParts + 1>* spread2 = nullptr;
+  const PartValues* spread2 = nullptr;
   if (node != kNoTreeNode && node - tree_.level(0).first_node < top_spread2_.size())
     spread2 = &top_spread2_[node - tree_.level(0).first_node];
-  std::array<float, kNumBodyParts + 1> own;
+  PartValues own{};
   if (node != kNoTreeNode && !spread2) {
     for (int p = 0; p < kNumBodyParts; ++p) {
       const float spread = tree_.poseSpread(node, static_cast<BodyPart>(p));
@@ -176,11 +176,13 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
     }
     const float root_spread = tree_.rootRotationSpread(node);
     own[kNumBodyParts] = root_spread * root_spread;
-    spread2 = &own;
   }
-  std::array<float, kNumBodyParts> inv_part;
-  for (int p = 0; p < kNumBodyParts; ++p) inv_part[p] = 8.0f / (frame_sigma2_[p] + (spread2 ? (*spread2)[p] : 0.0f));
-  const float inv_root = 8.0f / (static_cast<float>(root_sigma2_) + (spread2 ? (*spread2)[kNumBodyParts] : 0.0f));
+  if (!spread2) spread2 = &own;
+  alignas(32) float inv[16];  // 8 / σ², per part, then the root's
+  for (int h = 0; h < 16; h += kLanes) {
+    const Lanes v = 8.0f / (load(&frame_sigma2_[h]) + load(&(*spread2)[h]));
+    std::memcpy(&inv[h], &v, sizeof v);
+  }
   const float keep = static_cast<float>(std::log1p(-options_.part_floor));
   const Lanes floor = broadcast(static_cast<float>(std::log(options_.part_floor)));
   const Lanes body_floor = broadcast(static_cast<float>(std::log(options_.prior_floor)));
@@ -201,10 +203,10 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
     Lanes body = broadcast(0.0f);
     for (int p = 0; p < kNumBodyParts; ++p) {
       Lanes part = broadcast(0.0f);
-      for (int i = groups.first[p]; i < groups.first[p + 1]; ++i) part += inv_part[p] * gap(groups.t[i], k);
+      for (int i = groups.first[p]; i < groups.first[p + 1]; ++i) part += inv[p] * gap(groups.t[i], k);
       body += maximum(keep - 0.5f * part, floor);
     }
-    const Lanes term = load(&log_weights_[k]) - 0.5f * (inv_root * gap(0, k)) + maximum(body, body_floor);
+    const Lanes term = load(&log_weights_[k]) - 0.5f * (inv[kNumBodyParts] * gap(0, k)) + maximum(body, body_floor);
     std::memcpy(&terms[k], &term, sizeof term);
     k += kLanes;
   } while (k < count);
@@ -240,39 +242,46 @@ void TreeFilter::gatherRotations() {
 // An AVX2 clone, as logPrior.
 MOCAP_TARGET_CLONES("avx2")
 void TreeFilter::rootTerms(std::vector<float>& terms) const {
-  // max_k (log w_k − ½·θ²_root/σ²) of each top-level node, computed as logPrior computes it
+  // log Σ_k w_k·e^(−½·θ²_root/σ²) of each top-level node, computed as logPrior computes its terms
   const std::size_t n = top_poses_.size();
   terms.resize(n);
   const int count = static_cast<int>(particles_.size());
   const Lanes one = broadcast(1.0f);
+  alignas(32) float lanes[64];
   for (std::size_t i = 0; i < n; ++i) {
     const glm::quat& a = top_poses_[i].rotations[0];
-    const float inv = 8.0f / (static_cast<float>(root_sigma2_) + top_spread2_[i][kNumBodyParts]);
+    const float inv = 8.0f / (frame_sigma2_[kNumBodyParts] + top_spread2_[i][kNumBodyParts]);
     Lanes best = broadcast(-std::numeric_limits<float>::infinity());
     for (int k = 0; k < count; k += kLanes) {
       const Lanes d = a.w * load(&rotations_[0][k]) + a.x * load(&rotations_[1][k]) + a.y * load(&rotations_[2][k]) +
                       a.z * load(&rotations_[3][k]);
-      best = maximum(best, load(&log_weights_[k]) - 0.5f * (inv * (one - minimum(absolute(d), one))));
+      const Lanes term = load(&log_weights_[k]) - 0.5f * (inv * (one - minimum(absolute(d), one)));
+      std::memcpy(&lanes[k], &term, sizeof term);
+      best = maximum(best, term);
     }
     float m = best[0];
     for (int l = 1; l < kLanes; ++l) m = std::max(m, best[l]);
-    terms[i] = m;
+    Lanes sum = broadcast(0.0f);
+    for (int k = 0; k < count; k += kLanes) sum += exponential(load(&lanes[k]) - m);
+    float total = 0.0f;
+    for (int l = 0; l < kLanes; ++l) total += sum[l];
+    terms[i] = m + std::log(total);
   }
 }
 
 void TreeFilter::topCandidates(std::vector<Candidate>& candidates) const {
   // The prior of a node is a log-sum-exp over the particles k of log w_k − ½·θ²_root/σ² plus a
   // body term between the whole-body floor and every part at its best (logPrior). With R the
-  // root's term max_k (log w_k − ½·θ²_root/σ²), the prior lies between R + body floor and
-  // R + best body + log K (a sum of K terms is at most K times the largest). Only the nodes whose upper bound reaches the max_prior_candidates-th
-  // best lower bound can be among the best: the prior is computed for those alone — the
-  // nodes that face another way are most of the tree and fall out here.
+  // log-sum-exp of the root's terms alone, the prior lies between R + body floor and R + best
+  // body. Only the nodes whose upper bound reaches the max_prior_candidates-th best lower bound
+  // can be among the best: the prior is computed for those alone — the nodes that face
+  // another way are most of the tree and fall out here.
   const TreeLevel& top = tree_.level(0);
   const std::size_t n = top.node_count;
   const std::size_t keep = std::min<std::size_t>(n, options_.max_prior_candidates);
   const double keep_part = std::log1p(-options_.part_floor), body_floor = std::log(options_.prior_floor);
-  const double body_max = std::max(kNumBodyParts * keep_part, body_floor) +
-                          std::log(static_cast<double>(particles_.size())) + 1e-3;  // + float rounding
+  // (each bound a little wider for the rounding of float sums and the polynomial exponential)
+  const double body_max = std::max(kNumBodyParts * keep_part, body_floor) + 1e-3;
   std::vector<float> root_term;
   rootTerms(root_term);
   std::vector<float> sorted = root_term;
@@ -383,7 +392,9 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
           static_cast<float>(sigma[p] * sigma[p] + options_.pose_quantum * options_.pose_quantum);
     }
     const double root = sigma[index(kJointParts[0])];
-    root_sigma2_ = root * root + options_.heading_quantum * options_.heading_quantum;
+    frame_sigma2_[kNumBodyParts] =
+        static_cast<float>(root * root + options_.heading_quantum * options_.heading_quantum);
+    for (std::size_t h = kNumBodyParts + 1; h < frame_sigma2_.size(); ++h) frame_sigma2_[h] = 1.0f;  // padding
   }
   const double inv_2s2 = 0.5 / (options_.likelihood_sigma * options_.likelihood_sigma);
 

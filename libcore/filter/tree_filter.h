@@ -144,7 +144,10 @@ class TreeFilter {
   cv::Size canonical_;
   std::vector<NodeBox> boxes_;     // per node
   std::vector<Pose> top_poses_;    // decoded poses of the top level, for the prior
-  std::vector<std::array<float, kNumBodyParts + 1>> top_spread2_;  // their spreads², parts then root
+  // per body part, then the root's rotation, padded to two SIMD lanes of eight
+  using PartValues = std::array<float, 16>;
+  static_assert(kNumBodyParts + 1 <= 16, "PartValues holds every part and the root");
+  std::vector<PartValues> top_spread2_;  // the top level's spreads², for the prior
   std::vector<Particle> particles_;
   // The particles' rotations of the joints eq. 8 compares, component-major — [4·t + c][k]
   // for the t-th joint of transitionJoints(), component c (w, x, y, z), particle k — so that
@@ -152,9 +155,8 @@ class TreeFilter {
   std::vector<std::array<float, 64>> rotations_;
   double scale_ = 0.0;             // tracked placement scale (0: none yet)
   double turn_ = 0.0;              // rad/frame about the vertical, smoothed
-  std::array<float, kNumBodyParts> frame_sigma2_{};  // this frame's σ² of eq. 8/9, per part
+  PartValues frame_sigma2_{};      // this frame's σ² of eq. 8/9, per part, then the root's
   std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
-  double root_sigma2_ = 0.0;                          // ... of the root's rotation
   double last_heading_ = 0.0;
   int bad_frames_ = 0;
   bool had_pose_ = false;

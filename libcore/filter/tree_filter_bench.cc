@@ -2,7 +2,8 @@
 // by the synthetic scene and cut out by the background model, as mocapsrc ! bgsubtract !
 // silpyramid ! treefilter would, with DM2's occlusion test between frames (not timed). A
 // benchmark, not a test: it prints numbers. It also times making the observation from the
-// pyramid's planes (the prefix sums), which treefilter does each frame before the step. For working on the tracker's speed: the frames are
+// pyramid's planes (the prefix sums), which treefilter does each frame before the step, and
+// DM2's occlusion test after it. For working on the tracker's speed: the frames are
 // made once, then tracked `--repeat` times; each frame's time is the fastest of the repeats, so
 // that a busy moment of the machine does not count. It also prints the 2D error against the
 // truth and a checksum of the chosen leaves, which a change that should not alter the results
@@ -148,7 +149,8 @@ int main(int argc, char** argv) {
   std::printf("tree %s: %u nodes; %zu frames of %s, the first %d not timed, best of %d runs\n",
               tree_path.c_str(), tree.nodeCount(), clip.size(), motion_name.c_str(), skip, repeat);
 
-  std::vector<double> best(clip.size(), 1e30), fresh(clip.size(), 1e30), reused(clip.size(), 1e30);
+  std::vector<double> best(clip.size(), 1e30), fresh(clip.size(), 1e30), reused(clip.size(), 1e30),
+      occluded(clip.size(), 1e30);
   Observation obs;
   double error = 0.0;
   unsigned long long checksum = 0;
@@ -173,7 +175,9 @@ int main(int argc, char** argv) {
       start = Clock::now();
       const Estimate e = filter.step(obs, &hidden);
       best[i] = std::min(best[i], ms(start));
+      start = Clock::now();
       hidden = e.has_pose ? occlusion.hiddenParts(e.pose) : std::array<bool, kNumBodyParts>{};
+      occluded[i] = std::min(occluded[i], ms(start));
       checksum = checksum * 1000003ULL + e.node * 131ULL + e.member;
       if (!e.has_pose) continue;
       ++posed;
@@ -188,6 +192,8 @@ int main(int argc, char** argv) {
   };
   std::printf("observation from the levels: median %.3f ms afresh, %.3f ms in the last frame's memory\n",
               percentile(timed_part(fresh), 0.5), percentile(timed_part(reused), 0.5));
+  std::printf("DM2's occlusion test (a part-ID render of the estimate): median %.3f ms\n",
+              percentile(timed_part(occluded), 0.5));
   const std::vector<double> timed = timed_part(best);
   std::printf("step: median %.3f ms, p95 %.3f ms, mean %.3f ms over %zu frames\n", percentile(timed, 0.5),
               percentile(timed, 0.95),
