@@ -183,9 +183,9 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
     const Lanes v = 8.0f / (load(&frame_sigma2_[h]) + load(&(*spread2)[h]));
     std::memcpy(&inv[h], &v, sizeof v);
   }
-  const float keep = static_cast<float>(std::log1p(-options_.part_floor));
-  const Lanes floor = broadcast(static_cast<float>(std::log(options_.part_floor)));
-  const Lanes body_floor = broadcast(static_cast<float>(std::log(options_.prior_floor)));
+  const float keep = log_floors_[0];
+  const Lanes floor = broadcast(log_floors_[1]);
+  const Lanes body_floor = broadcast(log_floors_[2]);
   const Lanes one = broadcast(1.0f);
   const PartJoints& groups = partJoints();
   const std::vector<int>& joints = transitionJoints();
@@ -392,6 +392,9 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
           static_cast<float>(sigma[p] * sigma[p] + options_.pose_quantum * options_.pose_quantum);
     }
     const double root = sigma[index(kJointParts[0])];
+    log_floors_ = {static_cast<float>(std::log1p(-options_.part_floor)),
+                   static_cast<float>(std::log(options_.part_floor)),
+                   static_cast<float>(std::log(options_.prior_floor))};
     frame_sigma2_[kNumBodyParts] =
         static_cast<float>(root * root + options_.heading_quantum * options_.heading_quantum);
     for (std::size_t h = kNumBodyParts + 1; h < frame_sigma2_.size(); ++h) frame_sigma2_[h] = 1.0f;  // padding
@@ -453,8 +456,11 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
       members.push_back(std::move(m));
     }
   }
-  std::sort(members.begin(), members.end(), [](const Member& a, const Member& b) { return a.log_post > b.log_post; });
-  Member& best = members.front();
+  // sorted by reference: a member carries a whole pose
+  std::vector<Member*> ranked(members.size());
+  for (std::size_t i = 0; i < members.size(); ++i) ranked[i] = &members[i];
+  std::sort(ranked.begin(), ranked.end(), [](const Member* a, const Member* b) { return a->log_post > b->log_post; });
+  Member& best = *ranked.front();
   best.placement = refine(best.node, best.placement, obs, finest, best.distance);
   evaluated += 40;
 
@@ -473,7 +479,8 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   particles_.clear();
   const double top_post = best.log_post;
   double total = 0.0;
-  for (const Member& m : members) {
+  for (const Member* ranked_member : ranked) {
+    const Member& m = *ranked_member;
     if (static_cast<int>(particles_.size()) >= options_.max_particles) break;
     const double w = std::exp(m.log_post - top_post);
     if (w < 1e-6) break;

@@ -156,6 +156,7 @@ class TreeFilter {
   double scale_ = 0.0;             // tracked placement scale (0: none yet)
   double turn_ = 0.0;              // rad/frame about the vertical, smoothed
   PartValues frame_sigma2_{};      // this frame's σ² of eq. 8/9, per part, then the root's
+  std::array<float, 3> log_floors_{};  // log(1 − part floor), log(part floor), log(prior floor)
   std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
   double last_heading_ = 0.0;
   int bad_frames_ = 0;
