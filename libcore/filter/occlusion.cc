@@ -17,6 +17,9 @@ std::array<bool, kNumBodyParts> OcclusionTest::hiddenParts(const Pose& pose, int
                                                            double hidden_share) {
   if (!(hidden_share > 0.0 && hidden_share <= 1.0))
     throw std::invalid_argument("OcclusionTest: hidden_share must be in (0, 1]");
+  if (answered_ && min_pixels == last_min_pixels_ && hidden_share == last_share_ && pose.root == last_pose_.root &&
+      pose.rotations == last_pose_.rotations)
+    return last_hidden_;
   if (!renderer_) renderer_ = std::make_unique<Renderer>();
   poseBody(body_, pose, posed_);
   mesh_.vertices = posed_.vertices;
@@ -27,6 +30,11 @@ std::array<bool, kNumBodyParts> OcclusionTest::hiddenParts(const Pose& pose, int
   for (int p = 0; p < kNumBodyParts; ++p)
     hidden[p] = seen[p] < std::max(min_pixels, 1) ||
                 (hidden_share < 1.0 && seen[p] <= (1.0 - hidden_share) * covered[p]);
+  answered_ = true;
+  last_pose_ = pose;
+  last_min_pixels_ = min_pixels;
+  last_share_ = hidden_share;
+  last_hidden_ = hidden;
   return hidden;
 }
 

@@ -23,7 +23,9 @@ class OcclusionTest {
 
   /// @brief true for the parts that show on fewer than `min_pixels` pixels, or (with
   /// `hidden_share` below 1) of whose projection at least `hidden_share` is hidden behind
-  /// other parts. `hidden_share` 1 is the paper's test: only wholly hidden parts.
+  /// other parts. `hidden_share` 1 is the paper's test: only wholly hidden parts. The same
+  /// question as the last call is answered without rendering (a tracked pose often stays on one
+  /// pose of the tree for several frames).
   std::array<bool, kNumBodyParts> hiddenParts(const Pose& pose, int min_pixels = 1,
                                               double hidden_share = 1.0);
 
@@ -35,6 +37,12 @@ class OcclusionTest {
   std::unique_ptr<Renderer> renderer_;  // made on first use, in the calling thread
   PosedBody posed_;
   RenderMesh mesh_;
+  // the last call's question and answer
+  bool answered_ = false;
+  Pose last_pose_;
+  int last_min_pixels_ = 0;
+  double last_share_ = 0.0;
+  std::array<bool, kNumBodyParts> last_hidden_{};
 };
 
 }  // namespace mocap

@@ -192,8 +192,11 @@ int main(int argc, char** argv) {
   };
   std::printf("observation from the levels: median %.3f ms afresh, %.3f ms in the last frame's memory\n",
               percentile(timed_part(fresh), 0.5), percentile(timed_part(reused), 0.5));
-  std::printf("DM2's occlusion test (a part-ID render of the estimate): median %.3f ms\n",
-              percentile(timed_part(occluded), 0.5));
+  const std::vector<double> occlusion_ms = timed_part(occluded);
+  std::printf("DM2's occlusion test (a part-ID render of the estimate, unless the pose is the last "
+              "frame's): mean %.3f ms, p95 %.3f ms\n",
+              std::accumulate(occlusion_ms.begin(), occlusion_ms.end(), 0.0) / std::max<std::size_t>(1, occlusion_ms.size()),
+              percentile(occlusion_ms, 0.95));
   const std::vector<double> timed = timed_part(best);
   std::printf("step: median %.3f ms, p95 %.3f ms, mean %.3f ms over %zu frames\n", percentile(timed, 0.5),
               percentile(timed, 0.95),

@@ -222,6 +222,22 @@ START_TEST(test_occlusion_hides_the_arm_behind_the_torso) {
   for (int p = 0; p < kNumBodyParts; ++p)
     if (hidden[p]) ck_assert(side[p]);
   ck_assert(!side[index(BodyPart::HEAD)] && !side[index(BodyPart::TORSO)]);
+
+  // A question asked again is answered from the last answer, a new one rendered: every answer
+  // of the sequence is a fresh test's (and they differ, so a stale answer would show).
+  struct Question {
+    const Pose* pose;
+    int min_pixels;
+    double share;
+  };
+  const Question questions[] = {{&pose, 20, 1.0}, {&pose, 20, 1.0}, {&turned, 1, 1.0}, {&turned, 1, 1.0},
+                                {&pose, 20, 1.0}, {&turned, 1, 0.5}, {&turned, 1, 0.5}, {&turned, 1, 1.0}};
+  for (const Question& q : questions) {
+    OcclusionTest fresh(f.body, f.tree.camera());
+    ck_assert(occlusion.hiddenParts(*q.pose, q.min_pixels, q.share) == fresh.hiddenParts(*q.pose, q.min_pixels, q.share));
+  }
+  ck_assert(occlusion.hiddenParts(pose, 20) != occlusion.hiddenParts(turned, 1));
+  ck_assert(occlusion.hiddenParts(turned, 1) != occlusion.hiddenParts(turned, 1, 0.5));
 }
 END_TEST
 
