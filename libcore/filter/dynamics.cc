@@ -53,14 +53,8 @@ std::array<double, kNumBodyParts> frameSigmas(const TransitionModel& model, doub
 const std::vector<int>& transitionJoints() {
   static const std::vector<int> joints = [] {
     std::vector<int> j;
-    for (int i = 0; i < kNumJoints; ++i) {
-      const Joint joint = static_cast<Joint>(i);
-      if (joint == Joint::LEFT_FINGER_BASE || joint == Joint::LEFT_HAND_FINGER1 ||
-          joint == Joint::RIGHT_FINGER_BASE || joint == Joint::RIGHT_HAND_FINGER1 ||
-          joint == Joint::LEFT_TOE_BASE || joint == Joint::RIGHT_TOE_BASE || joint == Joint::NECK1)
-        continue;
-      j.push_back(i);
-    }
+    for (int i = 0; i < kNumJoints; ++i)
+      if (isTransitionJoint(i)) j.push_back(i);
     return j;
   }();
   return joints;

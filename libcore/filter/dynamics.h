@@ -42,7 +42,16 @@ std::array<float, kNumBodyParts> partDistances2(const Pose& a, const Pose& b,
                                                 const std::array<float, kNumJoints>& inv_sigma2,
                                                 float& root);
 
-/// The joints eq. 8 compares: fingers and toes, which barely change a silhouette, are left out.
+/// Whether eq. 8 compares joint j: fingers and toes, which barely change a silhouette, are left
+/// out, and so is Neck1 (the neck moves as one).
+constexpr bool isTransitionJoint(int j) {
+  const Joint joint = static_cast<Joint>(j);
+  return !(joint == Joint::LEFT_FINGER_BASE || joint == Joint::LEFT_HAND_FINGER1 ||
+           joint == Joint::RIGHT_FINGER_BASE || joint == Joint::RIGHT_HAND_FINGER1 ||
+           joint == Joint::LEFT_TOE_BASE || joint == Joint::RIGHT_TOE_BASE || joint == Joint::NECK1);
+}
+
+/// The joints eq. 8 compares, in increasing order (the root first).
 const std::vector<int>& transitionJoints();
 
 }  // namespace mocap

@@ -123,27 +123,31 @@ double TreeFilter::evaluate(std::uint32_t node, const Placement& placement, cons
 
 namespace {
 
-// transitionJoints() but the root, grouped by body part: t[first[p]] .. t[first[p + 1] − 1] are
-// the positions in transitionJoints() of part p's joints, in order.
+// transitionJoints() but the root, grouped by body part, known when compiling so that
+// logPrior's loops unroll: t[first[p]] .. t[first[p + 1] − 1] are the positions in
+// transitionJoints() of part p's joints, joint[i] the joint of position t[i].
 struct PartJoints {
-  std::array<int, kNumJoints> t{};
+  std::array<int, kNumJoints> t{}, joint{};
   std::array<int, kNumBodyParts + 1> first{};
-};
-const PartJoints& partJoints() {
-  static const PartJoints groups = [] {
-    PartJoints g;
-    const std::vector<int>& joints = transitionJoints();
+  constexpr PartJoints() {
     int n = 0;
     for (int p = 0; p < kNumBodyParts; ++p) {
-      g.first[p] = n;
-      for (std::size_t t = 0; t < joints.size(); ++t)
-        if (joints[t] != 0 && index(kJointParts[joints[t]]) == p) g.t[n++] = static_cast<int>(t);
+      first[p] = n;
+      int position = 0;
+      for (int j = 0; j < kNumJoints; ++j) {
+        if (!isTransitionJoint(j)) continue;
+        if (j != 0 && index(kJointParts[j]) == p) {
+          t[n] = position;
+          joint[n] = j;
+          ++n;
+        }
+        ++position;
+      }
     }
-    g.first[kNumBodyParts] = n;
-    return g;
-  }();
-  return groups;
-}
+    first[kNumBodyParts] = n;
+  }
+};
+constexpr PartJoints kPartJoints;
 
 }  // namespace
 
@@ -187,11 +191,9 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   const Lanes floor = broadcast(log_floors_[1]);
   const Lanes body_floor = broadcast(log_floors_[2]);
   const Lanes one = broadcast(1.0f);
-  const PartJoints& groups = partJoints();
-  const std::vector<int>& joints = transitionJoints();
-  // 1 − |q·q'| of the t-th joint of transitionJoints() against lanes [k, k + 8)
-  auto gap = [&](int t, int k) MOCAP_LANES_INLINE_LAMBDA {
-    const glm::quat& a = pose.rotations[joints[t]];
+  // 1 − |q·q'| of joint j, the t-th of transitionJoints(), against lanes [k, k + 8)
+  auto gap = [&](int t, int j, int k) MOCAP_LANES_INLINE_LAMBDA {
+    const glm::quat& a = pose.rotations[j];
     const Lanes d = a.w * load(&rotations_[4 * t][k]) + a.x * load(&rotations_[4 * t + 1][k]) +
                     a.y * load(&rotations_[4 * t + 2][k]) + a.z * load(&rotations_[4 * t + 3][k]);
     return one - minimum(absolute(d), one);
@@ -201,12 +203,15 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   int k = 0;
   do {
     Lanes body = broadcast(0.0f);
+#pragma GCC unroll 16
     for (int p = 0; p < kNumBodyParts; ++p) {
       Lanes part = broadcast(0.0f);
-      for (int i = groups.first[p]; i < groups.first[p + 1]; ++i) part += inv[p] * gap(groups.t[i], k);
+#pragma GCC unroll 8
+      for (int i = kPartJoints.first[p]; i < kPartJoints.first[p + 1]; ++i)
+        part += inv[p] * gap(kPartJoints.t[i], kPartJoints.joint[i], k);
       body += maximum(keep - 0.5f * part, floor);
     }
-    const Lanes term = load(&log_weights_[k]) - 0.5f * (inv[kNumBodyParts] * gap(0, k)) + maximum(body, body_floor);
+    const Lanes term = load(&log_weights_[k]) - 0.5f * (inv[kNumBodyParts] * gap(0, 0, k)) + maximum(body, body_floor);
     std::memcpy(&terms[k], &term, sizeof term);
     k += kLanes;
   } while (k < count);

@@ -10,7 +10,9 @@
 // must leave as it was.
 //
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
-//                     [--distance MM]
+//                     [--distance MM] [--survivors N] [--candidates N]
+//
+// --survivors and --candidates set FilterOptions' max_survivors and max_prior_candidates.
 #include <algorithm>
 #include <numeric>
 #include <chrono>
@@ -72,10 +74,11 @@ double percentile(std::vector<double> v, double q) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::string tree_path = defaultTreePath(kDefaultBodyName), motion_name = "01_01";
   int frames = 240, skip = 40, repeat = 3;
   double distance = 6000.0;
+  FilterOptions filter_options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -85,9 +88,11 @@ int main(int argc, char** argv) {
     else if (a == "--skip" && has_value) skip = std::atoi(argv[++i]);
     else if (a == "--repeat" && has_value) repeat = std::max(1, std::atoi(argv[++i]));
     else if (a == "--distance" && has_value) distance = std::atof(argv[++i]);
+    else if (a == "--survivors" && has_value) filter_options.max_survivors = std::atoi(argv[++i]);
+    else if (a == "--candidates" && has_value) filter_options.max_prior_candidates = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
-                   "[--repeat N] [--distance MM]\n", argv[0]);
+                   "[--repeat N] [--distance MM] [--survivors N] [--candidates N]\n", argv[0]);
       return 2;
     }
   }
@@ -157,7 +162,7 @@ int main(int argc, char** argv) {
   int evaluated = 0, posed = 0;
   OcclusionTest occlusion(body, tree.camera());
   for (int r = 0; r < repeat; ++r) {
-    TreeFilter filter(tree, body.skeleton, FilterOptions());
+    TreeFilter filter(tree, body.skeleton, filter_options);
     std::array<bool, kNumBodyParts> hidden{};
     error = 0.0;
     checksum = 0;
@@ -205,4 +210,13 @@ int main(int argc, char** argv) {
               clip.size(), posed ? error / posed : 0.0, posed ? static_cast<double>(evaluated) / posed : 0.0,
               checksum);
   return 0;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+    return 1;
+  }
 }
