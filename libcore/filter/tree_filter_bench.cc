@@ -10,9 +10,12 @@
 // must leave as it was.
 //
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
-//                     [--distance MM] [--survivors N] [--candidates N]
+//                     [--distance MM] [--survivors N] [--candidates N] [--trace FILE]
 //
 // --survivors and --candidates set FilterOptions' max_survivors and max_prior_candidates.
+// --trace FILE writes a CSV line a frame (the last run's): the 2D error, and the heading of the
+// truth and of the estimate (degrees about the vertical, 0 facing the camera), and their
+// roots' x and depth in the camera's frame (mm).
 #include <algorithm>
 #include <numeric>
 #include <chrono>
@@ -52,6 +55,8 @@ struct Frame {
   cv::Size working;
   cv::Rect person;
   std::array<glm::vec2, kNumJoints> truth{};
+  glm::quat truth_root{1.0f, 0.0f, 0.0f, 0.0f};  // the root's rotation in the world
+  glm::vec3 truth_position{0.0f};                 // the root's position in the camera's frame
 };
 
 // The observation of a frame as treefilter makes it from the metas: into `obs`, whose memory
@@ -79,6 +84,7 @@ int run(int argc, char** argv) {
   int frames = 240, skip = 40, repeat = 3;
   double distance = 6000.0;
   FilterOptions filter_options;
+  std::string trace_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -90,9 +96,10 @@ int run(int argc, char** argv) {
     else if (a == "--distance" && has_value) distance = std::atof(argv[++i]);
     else if (a == "--survivors" && has_value) filter_options.max_survivors = std::atoi(argv[++i]);
     else if (a == "--candidates" && has_value) filter_options.max_prior_candidates = std::atoi(argv[++i]);
+    else if (a == "--trace" && has_value) trace_path = argv[++i];
     else {
       std::fprintf(stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
-                   "[--repeat N] [--distance MM] [--survivors N] [--candidates N]\n", argv[0]);
+                   "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--trace FILE]\n", argv[0]);
       return 2;
     }
   }
@@ -149,6 +156,8 @@ int run(int argc, char** argv) {
       frame.levels.push_back(std::move(level));
     }
     frame.truth = truth.joints_image;
+    frame.truth_root = truth.pose.rotations[0];
+    frame.truth_position = truth.root_camera;
     clip.push_back(std::move(frame));
   }
   std::printf("tree %s: %u nodes; %zu frames of %s, the first %d not timed, best of %d runs\n",
@@ -161,7 +170,10 @@ int run(int argc, char** argv) {
   unsigned long long checksum = 0;
   int evaluated = 0, posed = 0;
   OcclusionTest occlusion(body, tree.camera());
+  std::string trace;
   for (int r = 0; r < repeat; ++r) {
+    trace = "frame,err2d_px,truth_heading_deg,estimate_heading_deg,node,member,truth_x_mm,truth_z_mm,"
+            "estimate_x_mm,estimate_z_mm\n";
     TreeFilter filter(tree, body.skeleton, filter_options);
     std::array<bool, kNumBodyParts> hidden{};
     error = 0.0;
@@ -190,6 +202,11 @@ int run(int argc, char** argv) {
       double sum = 0.0;
       for (int j = 0; j < kNumJoints; ++j) sum += glm::length(e.joints_working[j] - clip[i].truth[j]);
       error += sum / kNumJoints;
+      char line[200];
+      std::snprintf(line, sizeof line, "%zu,%.3f,%.1f,%.1f,%u,%u,%.0f,%.0f,%.0f,%.0f\n", i, sum / kNumJoints,
+                    glm::degrees(headingOf(clip[i].truth_root)), glm::degrees(headingOf(e.pose.rotations[0])), e.node,
+                    e.member, clip[i].truth_position.x, clip[i].truth_position.z, e.root_camera.x, e.root_camera.z);
+      trace += line;
     }
   }
   auto timed_part = [&](const std::vector<double>& v) {
@@ -209,6 +226,13 @@ int run(int argc, char** argv) {
   std::printf("posed %d of %zu, mean 2D error %.3f px, %.0f likelihoods a frame, checksum %016llx\n", posed,
               clip.size(), posed ? error / posed : 0.0, posed ? static_cast<double>(evaluated) / posed : 0.0,
               checksum);
+  if (!trace_path.empty()) {
+    std::FILE* f = std::fopen(trace_path.c_str(), "w");
+    if (!f || std::fputs(trace.c_str(), f) < 0 || std::fclose(f) != 0) {
+      std::fprintf(stderr, "cannot write %s\n", trace_path.c_str());
+      return 1;
+    }
+  }
   return 0;
 }
 
