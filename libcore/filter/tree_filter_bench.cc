@@ -10,9 +10,11 @@
 // must leave as it was.
 //
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
-//                     [--distance MM] [--survivors N] [--candidates N] [--trace FILE]
+//                     [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W]
+//                     [--trace FILE]
 //
-// --survivors and --candidates set FilterOptions' max_survivors and max_prior_candidates.
+// --survivors, --candidates and --turn-smoothing set FilterOptions' max_survivors,
+// max_prior_candidates and turn_smoothing.
 // --trace FILE writes a CSV line a frame (the last run's): the 2D error, and the heading of the
 // truth and of the estimate (degrees about the vertical, 0 facing the camera), and their
 // roots' x and depth in the camera's frame (mm).
@@ -97,9 +99,11 @@ int run(int argc, char** argv) {
     else if (a == "--survivors" && has_value) filter_options.max_survivors = std::atoi(argv[++i]);
     else if (a == "--candidates" && has_value) filter_options.max_prior_candidates = std::atoi(argv[++i]);
     else if (a == "--trace" && has_value) trace_path = argv[++i];
+    else if (a == "--turn-smoothing" && has_value) filter_options.turn_smoothing = std::atof(argv[++i]);
     else {
       std::fprintf(stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
-                   "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--trace FILE]\n", argv[0]);
+                   "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
+                   "[--trace FILE]\n", argv[0]);
       return 2;
     }
   }
