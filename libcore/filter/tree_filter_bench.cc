@@ -101,10 +101,11 @@ int run(int argc, char** argv) {
     else if (a == "--trace" && has_value) trace_path = argv[++i];
     else if (a == "--turn-smoothing" && has_value) filter_options.turn_smoothing = std::atof(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
+      const bool help = a == "--help" || a == "-h";
+      std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
                    "[--trace FILE]\n", argv[0]);
-      return 2;
+      return help ? 0 : 2;
     }
   }
   const Tree tree = Tree::load(tree_path);
