@@ -429,12 +429,22 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
       }
       candidates.swap(children);
     }
+    // Where a prune follows, a node whose prior is below the best posterior found so far is
+    // not evaluated: its posterior is at most its prior, so the prune would drop it. The
+    // candidates come best parent first (prune sorts them), so the best is found early.
+    const bool prunes = level < levels - 1;
+    double best_post = kNegInf;
+    std::size_t kept = 0;
     for (Candidate& c : candidates) {
+      if (prunes && c.log_prior < best_post) continue;
       c.placement = align(c.node, obs, level);
       c.distance = evaluate(c.node, c.placement, obs, level);
       c.log_post = c.log_prior - c.distance * c.distance * inv_2s2;  // eq. 1 with eq. 3
+      best_post = std::max(best_post, c.log_post);
       ++evaluated;
+      candidates[kept++] = c;
     }
+    candidates.resize(kept);
     if (candidates.empty()) break;
     if (level < levels - 1) prune(candidates, obs, level);
   }
