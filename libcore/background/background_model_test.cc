@@ -200,6 +200,67 @@ START_TEST(test_texture_finds_the_camouflaged_head) {
 }
 END_TEST
 
+// A bush whose leaves move in the wind: a fixed pattern of leaves and gaps, shifted by up to two
+// pixels and brightened or darkened a little every frame, in `bush` of the grass-and-road scene.
+cv::Mat withWindInBush(const cv::Mat& bg, const cv::Rect& bush, cv::RNG& rng) {
+  static const cv::Mat leaves = [] {
+    cv::Mat l(kSize.height + 8, kSize.width + 8, CV_32F);
+    cv::RNG pattern(21);
+    pattern.fill(l, cv::RNG::NORMAL, 0, 1);
+    cv::GaussianBlur(l, l, cv::Size(0, 0), 1.2);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(l, mean, sd);
+    return cv::Mat((l - mean[0]) * (30.0 / sd[0]));
+  }();
+  cv::Mat frame = bg.clone();
+  const int dx = rng.uniform(0, 5), dy = rng.uniform(0, 5);
+  const double light = rng.uniform(0.9, 1.1);
+  for (int y = bush.y; y < bush.br().y; ++y)
+    for (int x = bush.x; x < bush.br().x; ++x) {
+      const float t = leaves.at<float>(y + dy, x + dx);
+      frame.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(light * (30 + 0.4 * t)),
+                                            cv::saturate_cast<uchar>(light * (110 + t)),
+                                            cv::saturate_cast<uchar>(light * (50 + 0.5 * t)));
+    }
+  return frame;
+}
+
+// Moving texture in the background (leaves in the wind, also while the model learns) next to a
+// person: learnt as the background's own variation, it makes no silhouette of its own, and the
+// texture test does not grow the person's silhouette into it.
+START_TEST(test_moving_leaves_beside_a_person) {
+  cv::RNG rng(13);
+  const cv::Mat bg = makeBackground();
+  const cv::Rect bush(84, 20, 50, 60), person(64, 30, 20, 70);  // the person's side touches it
+  BackgroundOptions options;
+  options.learn_frames = 30;
+  BackgroundModel model(kSize, options);
+  for (int i = 0; i < options.learn_frames; ++i) model.addLearningFrame(withNoise(withWindInBush(bg, bush, rng), rng));
+  ck_assert(model.learned());
+  cv::Mat classes, mask;
+  for (int i = 0; i < 10; ++i) {
+    model.classify(withNoise(withWindInBush(bg, bush, rng), rng), classes);
+    const SilhouetteSummary empty = extractSilhouette(classes, MaskCleanupOptions(), mask);
+    ck_assert_msg(empty.person.area() == 0 && cv::countNonZero(mask) == 0,
+                  "frame %d: the leaves made a silhouette of %d px", i, cv::countNonZero(mask));
+  }
+  int worst = 0;
+  for (int i = 0; i < 10; ++i) {
+    cv::Mat scene = withWindInBush(bg, bush, rng);
+    scene(person).setTo(cv::Scalar(60, 20, 180));
+    model.classify(withNoise(scene, rng), classes);
+    extractSilhouette(classes, MaskCleanupOptions(), mask);
+    ck_assert_msg(maskFraction(mask, person) > 0.97, "frame %d: person %.2f", i, maskFraction(mask, person));
+    cv::Mat beyond = mask(bush).clone();
+    worst = std::max(worst, cv::countNonZero(beyond));
+  }
+  // 2 px at the default threshold (12); it is the threshold against the leaves' learnt variation
+  // that keeps them out: at texture-threshold 3 the silhouette takes 23 px of the bush, at 1
+  // 452 px (all the reach allows along the person's side)
+  ck_assert_msg(worst <= 20, "the silhouette took %d px of the bush", worst);
+}
+END_TEST
+
 START_TEST(test_learning_ignores_people_walking_through) {
   cv::RNG rng(3);
   const cv::Mat bg = makeBackground();
@@ -343,6 +404,7 @@ static Suite* background_suite(void) {
   tcase_add_test(tc, test_separates_person_from_background_and_shadow);
   tcase_add_test(tc, test_chromaticity_alone_misses_same_hue_clothes);
   tcase_add_test(tc, test_learning_ignores_people_walking_through);
+  tcase_add_test(tc, test_moving_leaves_beside_a_person);
   tcase_add_test(tc, test_global_brightness_change_is_not_foreground);
   tcase_add_test(tc, test_learn_from_one_image);
   tcase_add_test(tc, test_adapts_to_background_but_not_to_a_still_person);
