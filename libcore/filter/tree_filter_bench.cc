@@ -11,10 +11,10 @@
 //
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
 //                     [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W]
-//                     [--trace FILE]
+//                     [--heading-quantum RAD] [--trace FILE]
 //
-// --survivors, --candidates and --turn-smoothing set FilterOptions' max_survivors,
-// max_prior_candidates and turn_smoothing.
+// --survivors, --candidates, --turn-smoothing and --heading-quantum set FilterOptions'
+// max_survivors, max_prior_candidates, turn_smoothing and heading_quantum.
 // --trace FILE writes a CSV line a frame (the last run's): the 2D error, and the heading of the
 // truth and of the estimate (degrees about the vertical, 0 facing the camera), and their
 // roots' x and depth in the camera's frame (mm).
@@ -100,10 +100,12 @@ int run(int argc, char** argv) {
     else if (a == "--candidates" && has_value) filter_options.max_prior_candidates = std::atoi(argv[++i]);
     else if (a == "--trace" && has_value) trace_path = argv[++i];
     else if (a == "--turn-smoothing" && has_value) filter_options.turn_smoothing = std::atof(argv[++i]);
+    else if (a == "--heading-quantum" && has_value) filter_options.heading_quantum = std::atof(argv[++i]);
     else {
       const bool help = a == "--help" || a == "-h";
       std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
+                   "[--heading-quantum RAD] "
                    "[--trace FILE]\n", argv[0]);
       return help ? 0 : 2;
     }
