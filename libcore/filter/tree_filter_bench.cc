@@ -11,13 +11,17 @@
 //
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
 //                     [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W]
-//                     [--heading-quantum RAD] [--trace FILE]
+//                     [--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N]
+//                     [--trace FILE]
 //
-// --survivors, --candidates, --turn-smoothing and --heading-quantum set FilterOptions'
-// max_survivors, max_prior_candidates, turn_smoothing and heading_quantum.
+// --from N starts tracking at the clip's frame N (a detection there), not at its first.
+//
+// --survivors, --candidates, --turn-smoothing, --heading-quantum, --prior-floor and
+// --part-floor set those FilterOptions (max_survivors, max_prior_candidates, ...).
 // --trace FILE writes a CSV line a frame (the last run's): the 2D error, and the heading of the
 // truth and of the estimate (degrees about the vertical, 0 facing the camera), and their
-// roots' x and depth in the camera's frame (mm).
+// roots' x and depth in the camera's frame (mm), and the move recogniser's arm features (how far
+// out to the side and forward each wrist is, in arm lengths).
 #include <algorithm>
 #include <numeric>
 #include <chrono>
@@ -34,6 +38,7 @@
 #include "background/silhouette_mask.h"
 #include "body/body_model.h"
 #include "filter/observation.h"
+#include "gesture/features.h"
 #include "filter/occlusion.h"
 #include "filter/tree_filter.h"
 #include "mocap/retarget.h"
@@ -59,6 +64,7 @@ struct Frame {
   std::array<glm::vec2, kNumJoints> truth{};
   glm::quat truth_root{1.0f, 0.0f, 0.0f, 0.0f};  // the root's rotation in the world
   glm::vec3 truth_position{0.0f};                 // the root's position in the camera's frame
+  std::array<glm::vec3, kNumJoints> truth_joints{};  // mm, camera frame
 };
 
 // The observation of a frame as treefilter makes it from the metas: into `obs`, whose memory
@@ -83,7 +89,7 @@ double percentile(std::vector<double> v, double q) {
 
 int run(int argc, char** argv) {
   std::string tree_path = defaultTreePath(kDefaultBodyName), motion_name = "01_01";
-  int frames = 240, skip = 40, repeat = 3;
+  int frames = 240, skip = 40, repeat = 3, from = 0;
   double distance = 6000.0;
   FilterOptions filter_options;
   std::string trace_path;
@@ -101,11 +107,14 @@ int run(int argc, char** argv) {
     else if (a == "--trace" && has_value) trace_path = argv[++i];
     else if (a == "--turn-smoothing" && has_value) filter_options.turn_smoothing = std::atof(argv[++i]);
     else if (a == "--heading-quantum" && has_value) filter_options.heading_quantum = std::atof(argv[++i]);
+    else if (a == "--from" && has_value) from = std::atoi(argv[++i]);
+    else if (a == "--prior-floor" && has_value) filter_options.prior_floor = std::atof(argv[++i]);
+    else if (a == "--part-floor" && has_value) filter_options.part_floor = std::atof(argv[++i]);
     else {
       const bool help = a == "--help" || a == "-h";
       std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
-                   "[--heading-quantum RAD] "
+                   "[--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N] "
                    "[--trace FILE]\n", argv[0]);
       return help ? 0 : 2;
     }
@@ -148,6 +157,10 @@ int run(int argc, char** argv) {
     classes.setTo(static_cast<int>(PixelClass::kForeground), mask);
     model.adapt(bgr, classes);
     if (!truth.present) continue;
+    if (from > 0) {
+      --from;
+      continue;
+    }
     Frame frame;
     frame.working = mask.size();
     frame.person = cv::boundingRect(mask);
@@ -165,6 +178,7 @@ int run(int argc, char** argv) {
     frame.truth = truth.joints_image;
     frame.truth_root = truth.pose.rotations[0];
     frame.truth_position = truth.root_camera;
+    frame.truth_joints = truth.joints_camera;
     clip.push_back(std::move(frame));
   }
   std::printf("tree %s: %u nodes; %zu frames of %s, the first %d not timed, best of %d runs\n",
@@ -180,7 +194,8 @@ int run(int argc, char** argv) {
   std::string trace;
   for (int r = 0; r < repeat; ++r) {
     trace = "frame,err2d_px,truth_heading_deg,estimate_heading_deg,node,member,truth_x_mm,truth_z_mm,"
-            "estimate_x_mm,estimate_z_mm\n";
+            "estimate_x_mm,estimate_z_mm,truth_out_left,truth_out_right,estimate_out_left,estimate_out_right,"
+            "truth_forward_left,truth_forward_right,estimate_forward_left,estimate_forward_right\n";
     TreeFilter filter(tree, body.skeleton, filter_options);
     std::array<bool, kNumBodyParts> hidden{};
     error = 0.0;
@@ -209,10 +224,18 @@ int run(int argc, char** argv) {
       double sum = 0.0;
       for (int j = 0; j < kNumJoints; ++j) sum += glm::length(e.joints_working[j] - clip[i].truth[j]);
       error += sum / kNumJoints;
-      char line[200];
-      std::snprintf(line, sizeof line, "%zu,%.3f,%.1f,%.1f,%u,%u,%.0f,%.0f,%.0f,%.0f\n", i, sum / kNumJoints,
-                    glm::degrees(headingOf(clip[i].truth_root)), glm::degrees(headingOf(e.pose.rotations[0])), e.node,
-                    e.member, clip[i].truth_position.x, clip[i].truth_position.z, e.root_camera.x, e.root_camera.z);
+      // the move recogniser's arm features (gesture/features.h), each pose by its own dimensions
+      const glm::vec3 up(0.0f, -1.0f, 0.0f);
+      const PoseFeatures t = poseFeatures(clip[i].truth_joints, measureBody(clip[i].truth_joints), up);
+      const PoseFeatures f = poseFeatures(e.joints_camera, measureBody(e.joints_camera), up);
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    "%zu,%.3f,%.1f,%.1f,%u,%u,%.0f,%.0f,%.0f,%.0f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f\n", i,
+                    sum / kNumJoints, glm::degrees(headingOf(clip[i].truth_root)),
+                    glm::degrees(headingOf(e.pose.rotations[0])), e.node, e.member, clip[i].truth_position.x,
+                    clip[i].truth_position.z, e.root_camera.x, e.root_camera.z, t.arms[0].lateral, t.arms[1].lateral,
+                    f.arms[0].lateral, f.arms[1].lateral, t.arms[0].forward, t.arms[1].forward, f.arms[0].forward,
+                    f.arms[1].forward);
       trace += line;
     }
   }
