@@ -96,6 +96,7 @@ enum {
   PROP_DYNAMICS,
   PROP_OCCLUSION_FACTOR,
   PROP_OCCLUSION_SHARE,
+  PROP_PRIOR_FLOOR,
   PROP_POST_MESSAGES,
 };
 
@@ -106,6 +107,7 @@ struct Settings {
   GstTreeFilterDynamics dynamics = DEFAULT_DYNAMICS;
   double occlusion_factor = kFilterDefaults.occlusion_factor;
   double occlusion_share = DEFAULT_OCCLUSION_SHARE;
+  double prior_floor = kFilterDefaults.prior_floor;
   gboolean post_messages = DEFAULT_POST_MESSAGES;
 };
 
@@ -236,6 +238,9 @@ gst_tree_filter_set_property (GObject * object, guint prop_id, const GValue * va
     case PROP_OCCLUSION_SHARE:
       s.occlusion_share = g_value_get_double (value);
       break;
+    case PROP_PRIOR_FLOOR:
+      s.prior_floor = g_value_get_double (value);
+      break;
     case PROP_POST_MESSAGES:
       s.post_messages = g_value_get_boolean (value);
       break;
@@ -271,6 +276,9 @@ gst_tree_filter_get_property (GObject * object, guint prop_id, GValue * value,
     case PROP_OCCLUSION_SHARE:
       g_value_set_double (value, s.occlusion_share);
       break;
+    case PROP_PRIOR_FLOOR:
+      g_value_set_double (value, s.prior_floor);
+      break;
     case PROP_POST_MESSAGES:
       g_value_set_boolean (value, s.post_messages);
       break;
@@ -288,6 +296,7 @@ filter_options (const Settings & s, const GstVideoInfo * info)
   o.dynamics = s.dynamics == GST_TREE_FILTER_DYNAMICS_DM1 ? mocap::Dynamics::kDm1 :
       mocap::Dynamics::kDm2;
   o.occlusion_factor = s.occlusion_factor;
+  o.prior_floor = s.prior_floor;
   if (info && GST_VIDEO_INFO_FPS_N (info) > 0 && GST_VIDEO_INFO_FPS_D (info) > 0)
     o.frame_rate = (double) GST_VIDEO_INFO_FPS_N (info) / GST_VIDEO_INFO_FPS_D (info);
   return o;
@@ -706,6 +715,12 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
           "dm2: a body part counts as hidden when at least this share of its projection is "
           "hidden behind other parts; 1 is the paper's test, only wholly hidden parts", 0.05,
           1.0, DEFAULT_OCCLUSION_SHARE, playing));
+  g_object_class_install_property (gobject_class, PROP_PRIOR_FLOOR,
+      g_param_spec_double ("prior-floor", "Prior floor",
+          "Floor of the dynamics' factor for the body's pose (all but which way the person "
+          "faces): how little a jump to a pose far from the last costs. Higher follows a person "
+          "turning round better, lower holds the track through ambiguous silhouettes "
+          "(docs/elements/treefilter.md)", 1e-6, 0.5, kFilterDefaults.prior_floor, playing));
   g_object_class_install_property (gobject_class, PROP_POST_MESSAGES,
       g_param_spec_boolean ("post-messages", "Post messages",
           "Post every frame's pose as a \"pose\" element message", DEFAULT_POST_MESSAGES,

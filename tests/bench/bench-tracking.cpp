@@ -3,9 +3,11 @@
  *   bench-tracking figure4 [--clip BVH] [--tree FILE] [--verbose] [--only nwxor+dm2]
  *       The paper's Figure 4: a tracked arm swing, 24 runs (speeds, noise, clothing jitter,
  *       seeds, camera offsets), for wXOR and nwXOR x DM1 and DM2: fail / error / success.
- *   bench-tracking accuracy [--tree FILE] [CLIP...]
+ *   bench-tracking accuracy [--tree FILE] [--seeds N] [CLIP...]
  *       Clips the default tree has not seen, over the bundled street with sensor noise:
- *       err2d-px, mpjpe-mm, pck per clip.
+ *       err2d-px, mpjpe-mm, pck per clip. With --seeds N, each clip again with N − 1 more
+ *       seeds of mocapsrc (its noise and clothing jitter): the spread of each clip's error,
+ *       which tells a change that helps from one that moves a chaotic track by chance.
  *   bench-tracking speed [--tree FILE] [--sizes 5000,20000] [--frames N]
  *       treefilter ms/frame (median, p95) with trees of several sizes, pinned to one core;
  *       and the whole chain bgsubtract ! silpyramid ! treefilter at 640x480.
@@ -210,8 +212,24 @@ figure4 (const std::string & clip, const std::string & tree, bool verbose,
   return save_csv ("figure4", what, table) ? 0 : 1;
 }
 
+/* The held-out pipeline of one clip with one seed of mocapsrc's noise and jitter. */
+Eval
+run_held_out (const std::string & clip, int seed, const std::string & tree)
+{
+  const std::string path = data ("motions/cmu/" + clip + ".bvh");
+  /* 01_01 (hops) and 12_03 (a walk) travel 3.5 m towards the camera: started 6 m away,
+   * the person stays whole in view (from the default 4 m they walk out of the picture) */
+  const bool travels = clip == "01_01" || clip == "12_03";
+  const std::string source = "mocapsrc motion=\"" + path + "\" lead-in=1.5 noise=3 jitter=10 "
+      "seed=" + std::to_string (seed) + " background=scene" +
+      std::string (travels ? " camera-distance=6000" : "");
+  return run_eval (tracking_pipeline (source, "nwxor", "dm2", tree));
+}
+
+constexpr int kHeldOutSeed = 7;
+
 int
-accuracy (const std::vector<std::string> &clips, const std::string & tree)
+accuracy (const std::vector<std::string> &clips, const std::string & tree, int seeds)
 {
   std::printf ("Held-out clips over the bundled street, sensor noise 3, clothing jitter 10 mm\n");
   std::printf ("%-12s %7s %7s %6s %10s %10s %7s %9s\n", "clip", "frames", "tracked", "lost",
@@ -221,14 +239,10 @@ accuracy (const std::vector<std::string> &clips, const std::string & tree)
     "verdict"};
   double s2 = 0, s3 = 0, sp = 0;
   int n = 0;
+  std::map<std::string, std::vector<Eval>> runs;
   for (const std::string & clip : clips) {
-    const std::string path = data ("motions/cmu/" + clip + ".bvh");
-    /* 01_01 (hops) and 12_03 (a walk) travel 3.5 m towards the camera: started 6 m away,
-     * the person stays whole in view (from the default 4 m they walk out of the picture) */
-    const bool travels = clip == "01_01" || clip == "12_03";
-    const std::string source = "mocapsrc motion=\"" + path + "\" lead-in=1.5 noise=3 jitter=10 "
-        "seed=7 background=scene" + std::string (travels ? " camera-distance=6000" : "");
-    const Eval e = run_eval (tracking_pipeline (source, "nwxor", "dm2", tree));
+    const Eval e = run_held_out (clip, kHeldOutSeed, tree);
+    runs[clip].push_back (e);
     if (!e.ok) {
       std::fprintf (stderr, "%s: %s\n", clip.c_str (), e.error.c_str ());
       return 1;
@@ -244,6 +258,35 @@ accuracy (const std::vector<std::string> &clips, const std::string & tree)
   if (n)
     std::printf ("%-12s %7s %7s %6s %10.2f %10.1f %7.3f\n", "mean", "", "", "", s2 / n, s3 / n,
         sp / n);
+  if (seeds > 1) {
+    std::printf ("\nThe same clips with mocapsrc seeds %d to %d (its noise and jitter differ)\n",
+        kHeldOutSeed, kHeldOutSeed + seeds - 1);
+    std::printf ("%-12s %6s %10s %16s %10s %8s\n", "clip", "runs", "err2d px", "min - max px",
+        "mpjpe mm", "lost");
+    double mean_of_means = 0;
+    for (const std::string & clip : clips) {
+      std::vector<Eval> &r = runs[clip];
+      for (int seed = kHeldOutSeed + 1; seed < kHeldOutSeed + seeds; seed++) {
+        r.push_back (run_held_out (clip, seed, tree));
+        if (!r.back ().ok) {
+          std::fprintf (stderr, "%s seed %d: %s\n", clip.c_str (), seed,
+              r.back ().error.c_str ());
+          return 1;
+        }
+      }
+      double e2 = 0, e3 = 0, lo = 1e9, hi = 0;
+      unsigned lost = 0;
+      for (const Eval & e : r) {
+        e2 += e.err2d, e3 += e.mpjpe, lost += e.lost;
+        lo = std::min (lo, e.err2d), hi = std::max (hi, e.err2d);
+      }
+      mean_of_means += e2 / r.size ();
+      std::printf ("%-12s %6zu %10.2f %7.2f - %6.2f %10.1f %8u\n", clip.c_str (), r.size (),
+          e2 / r.size (), lo, hi, e3 / r.size (), lost);
+      std::fflush (stdout);
+    }
+    std::printf ("%-12s %6s %10.2f\n", "mean", "", mean_of_means / clips.size ());
+  }
   return save_csv ("accuracy", "accuracy: held-out clips over the bundled street, noise 3, "
       "jitter 10 mm; nwxor + dm2", table) ? 0 : 1;
 }
@@ -475,7 +518,8 @@ main (int argc, char **argv)
   g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */
   if (argc < 2) {
     std::fprintf (stderr, "usage: %s figure4|accuracy|speed [--tree FILE] [--csv DIR] "
-        "[--treefilter \"PROP=VALUE ...\"] [--bgsubtract \"PROP=VALUE ...\"] [--only CONFIG] [--verbose]\n", argv[0]);
+        "[--treefilter \"PROP=VALUE ...\"] [--bgsubtract \"PROP=VALUE ...\"] [--only CONFIG] [--verbose] "
+        "[--seeds N]\n", argv[0]);
     return 2;
   }
   const std::string mode = argv[1];
@@ -483,7 +527,7 @@ main (int argc, char **argv)
   bool verbose = false;
   std::string only;
   std::vector<int> sizes = {5000, 20000};
-  int frames = 240;
+  int frames = 240, seeds = 1;
   std::vector<std::string> clips;
   for (int i = 2; i < argc; i++) {
     const std::string a = argv[i];
@@ -501,6 +545,8 @@ main (int argc, char **argv)
       only = argv[++i];
     else if (a == "--frames" && i + 1 < argc)
       frames = std::atoi (argv[++i]);
+    else if (a == "--seeds" && i + 1 < argc)
+      seeds = std::max (1, std::atoi (argv[++i]));
     else if (a == "--csv" && i + 1 < argc)
       csv_dir = argv[++i];
     else if (a == "--sizes" && i + 1 < argc) {
@@ -522,7 +568,7 @@ main (int argc, char **argv)
     return figure4 (clip, tree, verbose, only);
   if (mode == "accuracy")
     return accuracy (clips.empty ()? std::vector<std::string> {"01_01", "cmuGolf", "12_03",
-        "13_42"} : clips, tree);
+        "13_42"} : clips, tree, seeds);
   if (mode == "speed") {
     if (frames <= 40) {
       std::fprintf (stderr, "--frames must be more than the 40 frames not timed\n");
