@@ -12,9 +12,10 @@
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
 //                     [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W]
 //                     [--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N]
-//                     [--trace FILE]
+//                     [--seed N] [--trace FILE]
 //
-// --from N starts tracking at the clip's frame N (a detection there), not at its first.
+// --from N starts tracking at the clip's frame N (a detection there), not at its first; --seed
+// seeds the scene's noise (default 3).
 //
 // --survivors, --candidates, --turn-smoothing, --heading-quantum, --prior-floor and
 // --part-floor set those FilterOptions (max_survivors, max_prior_candidates, ...).
@@ -90,6 +91,7 @@ double percentile(std::vector<double> v, double q) {
 int run(int argc, char** argv) {
   std::string tree_path = defaultTreePath(kDefaultBodyName), motion_name = "01_01";
   int frames = 240, skip = 40, repeat = 3, from = 0;
+  std::uint32_t seed = 3;
   double distance = 6000.0;
   FilterOptions filter_options;
   std::string trace_path;
@@ -108,13 +110,14 @@ int run(int argc, char** argv) {
     else if (a == "--turn-smoothing" && has_value) filter_options.turn_smoothing = std::atof(argv[++i]);
     else if (a == "--heading-quantum" && has_value) filter_options.heading_quantum = std::atof(argv[++i]);
     else if (a == "--from" && has_value) from = std::atoi(argv[++i]);
+    else if (a == "--seed" && has_value) seed = static_cast<std::uint32_t>(std::atoi(argv[++i]));
     else if (a == "--prior-floor" && has_value) filter_options.prior_floor = std::atof(argv[++i]);
     else if (a == "--part-floor" && has_value) filter_options.part_floor = std::atof(argv[++i]);
     else {
       const bool help = a == "--help" || a == "-h";
       std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
-                   "[--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N] "
+                   "[--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N] [--seed N] "
                    "[--trace FILE]\n", argv[0]);
       return help ? 0 : 2;
     }
@@ -129,7 +132,7 @@ int run(int argc, char** argv) {
   SceneOptions scene_options;
   scene_options.lead_in = 1.0;
   scene_options.sensor_noise = 3.0f;
-  scene_options.seed = 3;
+  scene_options.seed = seed;
   const cv::Mat background = cv::imread(dataPath("scenes/vtest/background.png"), cv::IMREAD_COLOR);
   cv::Mat background_rgb;
   cv::cvtColor(background, background_rgb, cv::COLOR_BGR2RGB);
