@@ -127,7 +127,7 @@ class TreeFilter {
   double logPrior(const Pose& pose, std::uint32_t node) const;
   // The top level's candidates when tracking: the max_prior_candidates nodes of highest prior.
   void topCandidates(std::vector<Candidate>& candidates) const;
-  // Each top-level node's root term of the prior, its best over the particles (topCandidates).
+  // Each top-level node's root terms of the prior, log-summed over the particles (topCandidates).
   void rootTerms(std::vector<float>& terms) const;
   // Copies the particles' joint rotations into rotations_, for logPrior.
   void gatherRotations();
