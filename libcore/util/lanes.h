@@ -1,6 +1,7 @@
 // Eight floats in one SIMD register where the CPU has AVX, two SSE registers elsewhere (GCC's
-// and Clang's vector extension), and the few operations the tracker's per-particle loops need:
-// functions built for both (util/target_clones.h) run them eight lanes wide.
+// vector extension, with its element-wise ?: on vectors), and the few operations the tracker's
+// per-particle loops need: functions built for both (util/target_clones.h) run them eight
+// lanes wide.
 //
 // The helpers take and return vectors by value and are always inlined, so that no call passes
 // one: GCC's note that such calls' ABI depends on AVX does not apply (libcore builds with
