@@ -64,13 +64,8 @@ Observation observeMask(const cv::Mat& mask, const PyramidOptions& options) {
   obs.blobs = 1;
   const cv::Rect window = pyramidWindow(obs.person, options.levels[0], options.margin);
   obs.window = window;
-  for (const cv::Size& size : options.levels) {
-    PyramidLevel level;
-    level.allocate(size);
-    resampleWindow(mask, window, level.mask);
-    computeLevel(level, options);
+  for (const PyramidLevel& level : computePyramid(mask, window, options))
     obs.levels.emplace_back(level.mask, level.weight);
-  }
   return obs;
 }
 

@@ -149,6 +149,15 @@ struct PartJoints {
 };
 constexpr PartJoints kPartJoints;
 
+// 1 − |a·q| against eight particles k .. k + 7, of the joint whose rotations' components are
+// components[0..3] (TreeFilter::rotations_ from 4·t on): eq. 8's θ²/8 (partDistances2).
+MOCAP_LANES_INLINE Lanes rotationGap(const glm::quat& a, const std::array<float, 64>* components, int k) {
+  const Lanes d = a.w * load(&components[0][k]) + a.x * load(&components[1][k]) + a.y * load(&components[2][k]) +
+                  a.z * load(&components[3][k]);
+  const Lanes one = broadcast(1.0f);
+  return one - minimum(absolute(d), one);
+}
+
 }  // namespace
 
 // An AVX2 clone (util/target_clones.h): the loops over the particles run eight lanes wide.
@@ -190,13 +199,9 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   const float keep = log_floors_[0];
   const Lanes floor = broadcast(log_floors_[1]);
   const Lanes body_floor = broadcast(log_floors_[2]);
-  const Lanes one = broadcast(1.0f);
-  // 1 − |q·q'| of joint j, the t-th of transitionJoints(), against lanes [k, k + 8)
+  // joint j, the t-th of transitionJoints(), against lanes [k, k + 8)
   auto gap = [&](int t, int j, int k) MOCAP_LANES_INLINE_LAMBDA {
-    const glm::quat& a = pose.rotations[j];
-    const Lanes d = a.w * load(&rotations_[4 * t][k]) + a.x * load(&rotations_[4 * t + 1][k]) +
-                    a.y * load(&rotations_[4 * t + 2][k]) + a.z * load(&rotations_[4 * t + 3][k]);
-    return one - minimum(absolute(d), one);
+    return rotationGap(pose.rotations[j], &rotations_[4 * t], k);
   };
   const int count = static_cast<int>(particles_.size());
   alignas(32) float terms[64];
@@ -215,17 +220,8 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
     std::memcpy(&terms[k], &term, sizeof term);
     k += kLanes;
   } while (k < count);
-  // Σ_k w_k·(...) as a log-sum-exp over the particles, in float (the terms are floats; those
-  // of the lanes beyond the last particle are −∞).
-  Lanes top_lanes = load(&terms[0]);
-  for (int k = kLanes; k < count; k += kLanes) top_lanes = maximum(top_lanes, load(&terms[k]));
-  float top = top_lanes[0];
-  for (int l = 1; l < kLanes; ++l) top = std::max(top, top_lanes[l]);
-  Lanes sum_lanes = broadcast(0.0f);
-  for (int k = 0; k < count; k += kLanes) sum_lanes += exponential(load(&terms[k]) - top);
-  float sum = 0.0f;
-  for (int l = 0; l < kLanes; ++l) sum += sum_lanes[l];
-  return static_cast<double>(top) + std::log(static_cast<double>(sum));
+  // Σ_k w_k·(...) as a log-sum-exp over the particles (the lanes beyond the last are −∞)
+  return logSumExp<double>(terms, count);
 }
 
 void TreeFilter::gatherRotations() {
@@ -251,26 +247,14 @@ void TreeFilter::rootTerms(std::vector<float>& terms) const {
   const std::size_t n = top_poses_.size();
   terms.resize(n);
   const int count = static_cast<int>(particles_.size());
-  const Lanes one = broadcast(1.0f);
   alignas(32) float lanes[64];
   for (std::size_t i = 0; i < n; ++i) {
-    const glm::quat& a = top_poses_[i].rotations[0];
     const float inv = 8.0f / (frame_sigma2_[kNumBodyParts] + top_spread2_[i][kNumBodyParts]);
-    Lanes best = broadcast(-std::numeric_limits<float>::infinity());
     for (int k = 0; k < count; k += kLanes) {
-      const Lanes d = a.w * load(&rotations_[0][k]) + a.x * load(&rotations_[1][k]) + a.y * load(&rotations_[2][k]) +
-                      a.z * load(&rotations_[3][k]);
-      const Lanes term = load(&log_weights_[k]) - 0.5f * (inv * (one - minimum(absolute(d), one)));
+      const Lanes term = load(&log_weights_[k]) - 0.5f * (inv * rotationGap(top_poses_[i].rotations[0], &rotations_[0], k));
       std::memcpy(&lanes[k], &term, sizeof term);
-      best = maximum(best, term);
     }
-    float m = best[0];
-    for (int l = 1; l < kLanes; ++l) m = std::max(m, best[l]);
-    Lanes sum = broadcast(0.0f);
-    for (int k = 0; k < count; k += kLanes) sum += exponential(load(&lanes[k]) - m);
-    float total = 0.0f;
-    for (int l = 0; l < kLanes; ++l) total += sum[l];
-    terms[i] = m + std::log(total);
+    terms[i] = logSumExp<float>(lanes, count);
   }
 }
 
@@ -284,9 +268,10 @@ void TreeFilter::topCandidates(std::vector<Candidate>& candidates) const {
   const TreeLevel& top = tree_.level(0);
   const std::size_t n = top.node_count;
   const std::size_t keep = std::min<std::size_t>(n, options_.max_prior_candidates);
-  const double keep_part = std::log1p(-options_.part_floor), body_floor = std::log(options_.prior_floor);
-  // (each bound a little wider for the rounding of float sums and the polynomial exponential)
-  const double body_max = std::max(kNumBodyParts * keep_part, body_floor) + 1e-3;
+  // log_floors_: log(1 − part floor), ..., log(prior floor), as logPrior uses them; each bound a
+  // little wider for the rounding of float sums and the polynomial exponential
+  const double body_floor = log_floors_[2];
+  const double body_max = std::max(kNumBodyParts * static_cast<double>(log_floors_[0]), body_floor) + 1e-3;
   std::vector<float> root_term;
   rootTerms(root_term);
   std::vector<float> sorted = root_term;

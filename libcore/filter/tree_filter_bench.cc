@@ -171,13 +171,7 @@ int run(int argc, char** argv) {
     const PyramidOptions pyramid;
     const cv::Rect window = pyramidWindow(frame.person, pyramid.levels[0], pyramid.margin);
     frame.window = window;
-    for (const cv::Size& size : pyramid.levels) {
-      PyramidLevel level;
-      level.allocate(size);
-      resampleWindow(mask, window, level.mask);
-      computeLevel(level, pyramid);
-      frame.levels.push_back(std::move(level));
-    }
+    frame.levels = computePyramid(mask, window, pyramid);
     frame.truth = truth.joints_image;
     frame.truth_root = truth.pose.rotations[0];
     frame.truth_position = truth.root_camera;

@@ -181,4 +181,15 @@ void computeLevel(PyramidLevel& level, const PyramidOptions& options) {
   level.inside_weight_sum = inside_sum;
 }
 
+std::vector<PyramidLevel> computePyramid(const cv::Mat& mask, const cv::Rect& window,
+                                         const PyramidOptions& options) {
+  std::vector<PyramidLevel> levels(options.levels.size());
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    levels[l].allocate(options.levels[l]);
+    resampleWindow(mask, window, levels[l].mask);
+    computeLevel(levels[l], options);
+  }
+  return levels;
+}
+
 }  // namespace mocap

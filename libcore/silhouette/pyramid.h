@@ -56,6 +56,11 @@ void resampleWindow(const cv::Mat& mask, const cv::Rect& window, cv::Mat& level_
 /// Fills every plane of `level` from `level.mask`.
 void computeLevel(PyramidLevel& level, const PyramidOptions& options);
 
+/// Every level of options.levels, coarse to fine, from the `window` of `mask`, in memory of
+/// their own (for callers that do not supply it; silpyramid writes into its meta's planes).
+std::vector<PyramidLevel> computePyramid(const cv::Mat& mask, const cv::Rect& window,
+                                         const PyramidOptions& options);
+
 /// The ridge of the inner distance transform: inside pixels that are a local maximum of
 /// `dist_inside` along its gradient (or where the gradient vanishes). Writes 255 / 0.
 void shapeSkeleton(const cv::Mat& mask, const cv::Mat& dist_inside, cv::Mat& skeleton);

@@ -8,6 +8,7 @@
 // -Wno-psabi).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -50,6 +51,22 @@ MOCAP_LANES_INLINE Lanes exponential(Lanes x) {
   const IntLanes scale = (__builtin_convertvector(n, IntLanes) + 127) << 23;
   const Lanes result = e * reinterpret_cast<Lanes>(scale);
   return x < -87.0f ? broadcast(0.0f) : result;
+}
+
+/// log Σ e^terms[k] over k < count, the sum in float and its logarithm in Real (float or
+/// double): the terms are read eight at a time up to the next multiple of eight, and the lanes
+/// beyond `count` must be −∞. count ≥ 1.
+template <class Real>
+MOCAP_LANES_INLINE Real logSumExp(const float* terms, int count) {
+  Lanes top_lanes = load(terms);
+  for (int k = kLanes; k < count; k += kLanes) top_lanes = maximum(top_lanes, load(terms + k));
+  float top = top_lanes[0];
+  for (int l = 1; l < kLanes; ++l) top = top < top_lanes[l] ? top_lanes[l] : top;
+  Lanes sum_lanes = broadcast(0.0f);
+  for (int k = 0; k < count; k += kLanes) sum_lanes += exponential(load(terms + k) - top);
+  float sum = 0.0f;
+  for (int l = 0; l < kLanes; ++l) sum += sum_lanes[l];
+  return static_cast<Real>(top) + std::log(static_cast<Real>(sum));
 }
 
 }  // namespace mocap
