@@ -149,6 +149,15 @@ struct PartJoints {
 };
 constexpr PartJoints kPartJoints;
 
+// The order logPrior sums the parts in: the limbs, which are the most often far from the
+// particles' (and so put a pose at the whole-body floor soonest), first.
+constexpr std::array<int, kNumBodyParts> kPartOrder = {
+    index(BodyPart::LEFT_UPPER_ARM), index(BodyPart::RIGHT_UPPER_ARM), index(BodyPart::LEFT_THIGH),
+    index(BodyPart::RIGHT_THIGH),    index(BodyPart::LEFT_LOWER_ARM),  index(BodyPart::RIGHT_LOWER_ARM),
+    index(BodyPart::LEFT_SHIN),      index(BodyPart::RIGHT_SHIN),      index(BodyPart::TORSO),
+    index(BodyPart::HEAD),           index(BodyPart::LEFT_HAND),       index(BodyPart::RIGHT_HAND),
+    index(BodyPart::LEFT_FOOT),      index(BodyPart::RIGHT_FOOT)};
+
 // 1 − |a·q| against eight particles k .. k + 7, of the joint whose rotations' components are
 // components[0..3] (TreeFilter::rotations_ from 4·t on): eq. 8's θ²/8 (partDistances2).
 MOCAP_LANES_INLINE Lanes rotationGap(const glm::quat& a, const std::array<float, 64>* components, int k) {
@@ -209,12 +218,19 @@ double TreeFilter::logPrior(const Pose& pose, std::uint32_t node) const {
   do {
     Lanes body = broadcast(0.0f);
 #pragma GCC unroll 16
-    for (int p = 0; p < kNumBodyParts; ++p) {
+    for (int o = 0; o < kNumBodyParts; ++o) {
+      const int p = kPartOrder[o];
       Lanes part = broadcast(0.0f);
 #pragma GCC unroll 8
       for (int i = kPartJoints.first[p]; i < kPartJoints.first[p + 1]; ++i)
         part += inv[p] * gap(kPartJoints.t[i], kPartJoints.joint[i], k);
       body += maximum(keep - 0.5f * part, floor);
+      // Each part adds at most log(1 − f): once the parts left cannot lift any lane above the
+      // whole-body floor, the body term is that floor.
+      if ((o == 3 || o == 7) && allTrue(body + static_cast<float>(kNumBodyParts - 1 - o) * keep <= body_floor)) {
+        body = body_floor;
+        break;
+      }
     }
     const Lanes term = load(&log_weights_[k]) - 0.5f * (inv[kNumBodyParts] * gap(0, 0, k)) + maximum(body, body_floor);
     std::memcpy(&terms[k], &term, sizeof term);
@@ -229,7 +245,9 @@ void TreeFilter::gatherRotations() {
   // (the lanes beyond the last particle, up to a multiple of eight, weigh nothing)
   log_weights_.fill(-std::numeric_limits<float>::infinity());
   for (size_t k = 0; k < particles_.size(); ++k) log_weights_[k] = static_cast<float>(particles_[k].log_weight);
-  rotations_.resize(4 * joints.size());
+  // (zero beyond the last particle: as far from every pose as can be, so that logPrior's lanes
+  // there reach the whole-body floor with the others)
+  rotations_.assign(4 * joints.size(), {});
   for (size_t k = 0; k < particles_.size(); ++k)
     for (size_t t = 0; t < joints.size(); ++t) {
       const glm::quat& q = particles_[k].pose.rotations[joints[t]];

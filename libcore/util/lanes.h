@@ -35,6 +35,13 @@ MOCAP_LANES_INLINE Lanes absolute(Lanes v) {
 MOCAP_LANES_INLINE Lanes minimum(Lanes a, Lanes b) { return a < b ? a : b; }
 MOCAP_LANES_INLINE Lanes maximum(Lanes a, Lanes b) { return a < b ? b : a; }
 
+/// Whether every lane of a comparison's result is true.
+MOCAP_LANES_INLINE bool allTrue(IntLanes mask) {
+  std::int64_t quarters[4];
+  std::memcpy(quarters, &mask, sizeof quarters);
+  return (quarters[0] & quarters[1] & quarters[2] & quarters[3]) == -1;
+}
+
 /// e^x for x ≤ 0, within 2 ulp of the exact value; 0 below −87 and for −∞. As 2^n·e^r with
 /// |r| ≤ ½·ln 2 (ln 2 in two parts) and Cephes' degree-7 polynomial for e^r.
 MOCAP_LANES_INLINE Lanes exponential(Lanes x) {

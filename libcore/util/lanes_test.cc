@@ -52,6 +52,14 @@ START_TEST(test_lane_helpers) {
     ck_assert_float_eq(hi[l], std::max(a[l], 0.75f));
     ck_assert_float_eq(loaded[l], static_cast<float>(l + 1));
   }
+  // allTrue: every lane, each lane alone false in turn
+  ck_assert(allTrue(a < broadcast(8.0f)));
+  ck_assert(!allTrue(a < broadcast(-8.0f)));
+  for (int l = 0; l < kLanes; ++l) {
+    Lanes c = broadcast(1.0f);
+    c[l] = -1.0f;
+    ck_assert_msg(!allTrue(c > broadcast(0.0f)), "lane %d", l);
+  }
 }
 END_TEST
 
