@@ -67,6 +67,19 @@ TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const Fil
     const float root_spread = tree_.rootRotationSpread(n);
     top_spread2_[i][kNumBodyParts] = root_spread * root_spread;
   }
+  // the same nodes' root rotations and their spreads², component by component, for rootTerms
+  // (the lanes beyond the last node: the identity and no spread)
+  const std::size_t padded = (top.node_count + kLanes - 1) / kLanes * kLanes;
+  for (auto& values : top_roots_) values.assign(padded, 0.0f);
+  std::fill(top_roots_[0].begin(), top_roots_[0].end(), 1.0f);
+  for (std::uint32_t i = 0; i < top.node_count; ++i) {
+    const glm::quat& q = top_poses_[i].rotations[0];
+    top_roots_[0][i] = q.w;
+    top_roots_[1][i] = q.x;
+    top_roots_[2][i] = q.y;
+    top_roots_[3][i] = q.z;
+    top_roots_[4][i] = top_spread2_[i][kNumBodyParts];
+  }
 }
 
 void TreeFilter::setOptions(const FilterOptions& options) {
@@ -258,22 +271,32 @@ void TreeFilter::gatherRotations() {
     }
 }
 
-// An AVX2 clone, as logPrior.
+// An AVX2 clone, as logPrior; eight top-level nodes at a time, in the lanes.
 MOCAP_TARGET_CLONES("avx2")
 void TreeFilter::rootTerms(std::vector<float>& terms) const {
-  // log Σ_k w_k·e^(−½·θ²_root/σ²) of each top-level node, computed as logPrior computes its terms
+  // log Σ_k w_k·e^(−½·θ²_root/σ²) of each top-level node, with θ² as logPrior takes it
   const std::size_t n = top_poses_.size();
-  terms.resize(n);
+  terms.resize(top_roots_[0].size());  // padded to whole lanes, cut back at the end
   const int count = static_cast<int>(particles_.size());
-  alignas(32) float lanes[64];
-  for (std::size_t i = 0; i < n; ++i) {
-    const float inv = 8.0f / (frame_sigma2_[kNumBodyParts] + top_spread2_[i][kNumBodyParts]);
-    for (int k = 0; k < count; k += kLanes) {
-      const Lanes term = load(&log_weights_[k]) - 0.5f * (inv * rotationGap(top_poses_[i].rotations[0], &rotations_[0], k));
-      std::memcpy(&lanes[k], &term, sizeof term);
+  const Lanes sigma2 = broadcast(frame_sigma2_[kNumBodyParts]);
+  const Lanes one = broadcast(1.0f);
+  Lanes term[64];
+  for (std::size_t i = 0; i < terms.size(); i += kLanes) {
+    const Lanes w = load(&top_roots_[0][i]), x = load(&top_roots_[1][i]), y = load(&top_roots_[2][i]),
+                z = load(&top_roots_[3][i]);
+    const Lanes half_inv = 4.0f / (sigma2 + load(&top_roots_[4][i]));  // ½ · 8/σ²
+    Lanes top = broadcast(-std::numeric_limits<float>::infinity());
+    for (int k = 0; k < count; ++k) {
+      const Lanes d = w * rotations_[0][k] + x * rotations_[1][k] + y * rotations_[2][k] + z * rotations_[3][k];
+      term[k] = log_weights_[k] - half_inv * (one - minimum(absolute(d), one));
+      top = maximum(top, term[k]);
     }
-    terms[i] = logSumExp<float>(lanes, count);
+    Lanes sum = broadcast(0.0f);
+    for (int k = 0; k < count; ++k) sum += exponential(term[k] - top);
+    const Lanes r = top + logarithm(sum);
+    std::memcpy(&terms[i], &r, sizeof r);
   }
+  terms.resize(n);
 }
 
 void TreeFilter::topCandidates(std::vector<Candidate>& candidates) const {

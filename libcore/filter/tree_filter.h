@@ -148,6 +148,8 @@ class TreeFilter {
   using PartValues = std::array<float, 16>;
   static_assert(kNumBodyParts + 1 <= 16, "PartValues holds every part and the root");
   std::vector<PartValues> top_spread2_;  // the top level's spreads², for the prior
+  // the top level's root rotations (w, x, y, z) and root spreads², node-major, for rootTerms
+  std::array<std::vector<float>, 5> top_roots_;
   std::vector<Particle> particles_;
   // The particles' rotations of the joints eq. 8 compares, component-major — [4·t + c][k]
   // for the t-th joint of transitionJoints(), component c (w, x, y, z), particle k — so that

@@ -60,6 +60,33 @@ MOCAP_LANES_INLINE Lanes exponential(Lanes x) {
   return x < -87.0f ? broadcast(0.0f) : result;
 }
 
+/// ln x for positive normal x, within 2 ulp of the exact value: x = 2^e·m with m in
+/// [√½, √2), and Cephes' degree-8 polynomial for ln m. (No zero, negative, subnormal or infinite
+/// x: the callers' sums of exponentials are at least 1.)
+MOCAP_LANES_INLINE Lanes logarithm(Lanes x) {
+  const IntLanes bits = reinterpret_cast<IntLanes>(x);
+  IntLanes e = (bits >> 23) - 127;
+  Lanes m = reinterpret_cast<Lanes>((bits & 0x007fffff) | 0x3f800000);  // in [1, 2)
+  const IntLanes high = m > 1.41421356f;                                 // then halve it
+  e -= high;
+  m = high ? m * 0.5f : m;
+  const Lanes f = m - 1.0f;
+  Lanes p = broadcast(7.0376836292e-2f);
+  p = p * f - 1.1514610310e-1f;
+  p = p * f + 1.1676998740e-1f;
+  p = p * f - 1.2420140846e-1f;
+  p = p * f + 1.4249322787e-1f;
+  p = p * f - 1.6668057665e-1f;
+  p = p * f + 2.0000714765e-1f;
+  p = p * f - 2.4999993993e-1f;
+  p = p * f + 3.3333331174e-1f;
+  const Lanes f2 = f * f;
+  const Lanes n = __builtin_convertvector(e, Lanes);
+  Lanes r = f2 * f * p + n * -2.12194440e-4f;
+  r = r - 0.5f * f2;
+  return (f + r) + n * 0.693359375f;
+}
+
 /// log Σ e^terms[k] over k < count, the sum in float and its logarithm in Real (float or
 /// double): the terms are read eight at a time up to the next multiple of eight, and the lanes
 /// beyond `count` must be −∞. count ≥ 1.

@@ -39,6 +39,31 @@ START_TEST(test_exponential_edges) {
 }
 END_TEST
 
+START_TEST(test_logarithm_is_within_two_ulp) {
+  // from 2^−20 to 2^20, 1/64 of an octave apart and the lanes between, against double
+  double worst = 0.0;
+  for (int i = -20 * 64; i < 20 * 64; ++i) {
+    Lanes x;
+    for (int l = 0; l < kLanes; ++l) x[l] = std::exp2f((i + l / 8.0f) / 64.0f);
+    const Lanes y = logarithm(x);
+    for (int l = 0; l < kLanes; ++l) {
+      const double exact = std::log(static_cast<double>(x[l]));
+      const double ulp = exact == 0.0 ? std::ldexp(1.0, -149) : std::ldexp(1.0, std::ilogb(exact) - 23);
+      worst = std::max(worst, std::fabs(y[l] - exact) / ulp);
+    }
+  }
+  ck_assert_msg(worst <= 2.0, "worst error %.2f ulp", worst);
+  const Lanes edges = logarithm(Lanes{1.0f, 2.0f, 0.5f, 1.41421356f, 1.41421366f, 64.0f, 1e-30f, 3e38f});
+  ck_assert_float_eq(edges[0], 0.0f);
+  ck_assert_float_eq_tol(edges[1], 0.69314718f, 1e-7f);
+  ck_assert_float_eq_tol(edges[2], -0.69314718f, 1e-7f);
+  ck_assert_float_eq_tol(edges[5], 4.15888308f, 1e-6f);
+  ck_assert_float_eq_tol(edges[6], -69.0775528f, 1e-4f);
+  ck_assert_float_eq_tol(edges[7], 88.596825f, 1e-4f);
+  ck_assert_float_eq_tol(edges[3], edges[4], 1e-6f);  // the halving is continuous
+}
+END_TEST
+
 START_TEST(test_lane_helpers) {
   const Lanes a = {-2.0f, -0.0f, 0.5f, 3.0f, -1.0f, 1.0f, 7.0f, -7.0f};
   const Lanes b = broadcast(0.75f);
@@ -68,6 +93,7 @@ Suite* lanesSuite() {
   TCase* tc = tcase_create("core");
   tcase_add_test(tc, test_exponential_is_within_two_ulp);
   tcase_add_test(tc, test_exponential_edges);
+  tcase_add_test(tc, test_logarithm_is_within_two_ulp);
   tcase_add_test(tc, test_lane_helpers);
   suite_add_tcase(s, tc);
   return s;
