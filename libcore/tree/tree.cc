@@ -203,6 +203,10 @@ Tree Tree::load(const std::string& path, const std::string& expected_body) {
     for (const std::uint32_t q : r.rotations)
       if (treefile::packedQuatSmallNorm(q) > 1.01f) fail(path, "corrupt: configuration " + str(c) + "'s rotation");
   }
+  // ... unpacked once: the tracker decodes some hundreds of poses a frame.
+  tree.rotations_.resize(h.config_count);
+  for (std::uint32_t c = 0; c < h.config_count; ++c)
+    for (int j = 0; j < kNumJoints; ++j) tree.rotations_[c][j] = treefile::unpackQuat(tree.configs_[c].rotations[j]);
 
   // Nodes: the hierarchy, the references, the silhouettes.
   std::uint32_t previous_offset = 0;
@@ -311,10 +315,9 @@ float headingRadians(std::uint16_t h, bool mirrored) {
 }  // namespace
 
 Pose Tree::decode(std::uint32_t config_index, std::uint16_t heading, bool mirrored) const {
-  const treefile::ConfigRecord& c = configs_[config_index];
   PoseConfig config;
-  config.height = c.height;
-  for (int j = 0; j < kNumJoints; ++j) config.rotations[static_cast<std::size_t>(j)] = treefile::unpackQuat(c.rotations[j]);
+  config.height = configs_[config_index].height;
+  config.rotations = rotations_[config_index];
   const Pose pose = toPose(config, static_cast<float>(heading) * (6.28318530718f / 65536.0f));
   return mirrored ? mirrorPose(pose) : pose;
 }

@@ -25,6 +25,7 @@
 // mapping.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -203,6 +204,7 @@ class Tree {
   const treefile::NodeRecord* nodes_ = nullptr;
   const treefile::SpreadRecord* spreads_ = nullptr;
   const treefile::ConfigRecord* configs_ = nullptr;
+  std::vector<std::array<glm::quat, kNumJoints>> rotations_;  // configs_' rotations, unpacked
   const treefile::MemberRecord* members_ = nullptr;
   const std::uint32_t* member_index_ = nullptr;  // per stored leaf, and the end
   const std::uint8_t* silhouettes_ = nullptr;
