@@ -184,18 +184,18 @@ int run(int argc, char** argv) {
   std::vector<double> best(clip.size(), 1e30), fresh(clip.size(), 1e30), reused(clip.size(), 1e30),
       occluded(clip.size(), 1e30);
   Observation obs;
-  double error = 0.0;
+  double error = 0.0, error_swapped = 0.0;
   unsigned long long checksum = 0;
   int evaluated = 0, posed = 0;
   OcclusionTest occlusion(body, tree.camera());
   std::string trace;
   for (int r = 0; r < repeat; ++r) {
-    trace = "frame,err2d_px,truth_heading_deg,estimate_heading_deg,node,member,truth_x_mm,truth_z_mm,"
+    trace = "frame,err2d_px,err2d_swapped_px,truth_heading_deg,estimate_heading_deg,node,member,truth_x_mm,truth_z_mm,"
             "estimate_x_mm,estimate_z_mm,truth_out_left,truth_out_right,estimate_out_left,estimate_out_right,"
             "truth_forward_left,truth_forward_right,estimate_forward_left,estimate_forward_right\n";
     TreeFilter filter(tree, body.skeleton, filter_options);
     std::array<bool, kNumBodyParts> hidden{};
-    error = 0.0;
+    error = error_swapped = 0.0;
     checksum = 0;
     evaluated = posed = 0;
     for (std::size_t i = 0; i < clip.size(); ++i) {
@@ -218,17 +218,21 @@ int run(int argc, char** argv) {
       if (!e.has_pose) continue;
       ++posed;
       evaluated += e.evaluated;
-      double sum = 0.0;
-      for (int j = 0; j < kNumJoints; ++j) sum += glm::length(e.joints_working[j] - clip[i].truth[j]);
+      double sum = 0.0, swapped = 0.0;
+      for (int j = 0; j < kNumJoints; ++j) {
+        sum += glm::length(e.joints_working[j] - clip[i].truth[j]);
+        swapped += glm::length(e.joints_working[j] - clip[i].truth[mirrorJoint(j)]);
+      }
       error += sum / kNumJoints;
+      error_swapped += std::min(sum, swapped) / kNumJoints;
       // the move recogniser's arm features (gesture/features.h), each pose by its own dimensions
       const glm::vec3 up(0.0f, -1.0f, 0.0f);
       const PoseFeatures t = poseFeatures(clip[i].truth_joints, measureBody(clip[i].truth_joints), up);
       const PoseFeatures f = poseFeatures(e.joints_camera, measureBody(e.joints_camera), up);
       char line[320];
       std::snprintf(line, sizeof line,
-                    "%zu,%.3f,%.1f,%.1f,%u,%u,%.0f,%.0f,%.0f,%.0f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f\n", i,
-                    sum / kNumJoints, glm::degrees(headingOf(clip[i].truth_root)),
+                    "%zu,%.3f,%.3f,%.1f,%.1f,%u,%u,%.0f,%.0f,%.0f,%.0f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f\n", i,
+                    sum / kNumJoints, swapped / kNumJoints, glm::degrees(headingOf(clip[i].truth_root)),
                     glm::degrees(headingOf(e.pose.rotations[0])), e.node, e.member, clip[i].truth_position.x,
                     clip[i].truth_position.z, e.root_camera.x, e.root_camera.z, t.arms[0].lateral, t.arms[1].lateral,
                     f.arms[0].lateral, f.arms[1].lateral, t.arms[0].forward, t.arms[1].forward, f.arms[0].forward,
@@ -253,6 +257,8 @@ int run(int argc, char** argv) {
   std::printf("posed %d of %zu, mean 2D error %.3f px, %.0f likelihoods a frame, checksum %016llx\n", posed,
               clip.size(), posed ? error / posed : 0.0, posed ? static_cast<double>(evaluated) / posed : 0.0,
               checksum);
+  std::printf("mean 2D error, each frame against the truth or its left-right swap, whichever is nearer (the "
+              "silhouette's depth-flipped twin): %.3f px\n", posed ? error_swapped / posed : 0.0);
   if (!trace_path.empty()) {
     std::FILE* f = std::fopen(trace_path.c_str(), "w");
     if (!f || std::fputs(trace.c_str(), f) < 0 || std::fclose(f) != 0) {
