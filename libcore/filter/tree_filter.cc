@@ -171,13 +171,17 @@ constexpr std::array<int, kNumBodyParts> kPartOrder = {
     index(BodyPart::HEAD),           index(BodyPart::LEFT_HAND),       index(BodyPart::RIGHT_HAND),
     index(BodyPart::LEFT_FOOT),      index(BodyPart::RIGHT_FOOT)};
 
-// 1 − |a·q| against eight particles k .. k + 7, of the joint whose rotations' components are
-// components[0..3] (TreeFilter::rotations_ from 4·t on): eq. 8's θ²/8 (partDistances2).
-MOCAP_LANES_INLINE Lanes rotationGap(const glm::quat& a, const std::array<float, 64>* components, int k) {
-  const Lanes d = a.w * load(&components[0][k]) + a.x * load(&components[1][k]) + a.y * load(&components[2][k]) +
-                  a.z * load(&components[3][k]);
+// 1 − |a·q| from the dot products a·q of unit quaternions: eq. 8's θ²/8 (partDistances2).
+MOCAP_LANES_INLINE Lanes gapOfDot(Lanes dot) {
   const Lanes one = broadcast(1.0f);
-  return one - minimum(absolute(d), one);
+  return one - minimum(absolute(dot), one);
+}
+
+// The same against eight particles k .. k + 7, of the joint whose rotations' components are
+// components[0..3] (TreeFilter::rotations_ from 4·t on).
+MOCAP_LANES_INLINE Lanes rotationGap(const glm::quat& a, const std::array<float, 64>* components, int k) {
+  return gapOfDot(a.w * load(&components[0][k]) + a.x * load(&components[1][k]) + a.y * load(&components[2][k]) +
+                  a.z * load(&components[3][k]));
 }
 
 }  // namespace
@@ -279,7 +283,6 @@ void TreeFilter::rootTerms(std::vector<float>& terms) const {
   terms.resize(top_roots_[0].size());  // padded to whole lanes, cut back at the end
   const int count = static_cast<int>(particles_.size());
   const Lanes sigma2 = broadcast(frame_sigma2_[kNumBodyParts]);
-  const Lanes one = broadcast(1.0f);
   Lanes term[64];
   for (std::size_t i = 0; i < terms.size(); i += kLanes) {
     const Lanes w = load(&top_roots_[0][i]), x = load(&top_roots_[1][i]), y = load(&top_roots_[2][i]),
@@ -288,7 +291,7 @@ void TreeFilter::rootTerms(std::vector<float>& terms) const {
     Lanes top = broadcast(-std::numeric_limits<float>::infinity());
     for (int k = 0; k < count; ++k) {
       const Lanes d = w * rotations_[0][k] + x * rotations_[1][k] + y * rotations_[2][k] + z * rotations_[3][k];
-      term[k] = log_weights_[k] - half_inv * (one - minimum(absolute(d), one));
+      term[k] = log_weights_[k] - half_inv * gapOfDot(d);
       top = maximum(top, term[k]);
     }
     Lanes sum = broadcast(0.0f);
