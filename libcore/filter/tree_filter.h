@@ -27,8 +27,10 @@ struct FilterOptions {
   double frame_rate = 30.0;       ///< the stream's; scales σ_j of eq. 8 to one frame
   TransitionModel transition = TransitionModel::defaults();
   /// The tree holds poses some 10° apart (its duplicate rule): a σ floor (radians) on eq. 8, so
-  /// that the prior reaches the neighbouring poses of a sparse tree.
-  double pose_quantum = 0.15;
+  /// that the prior reaches the neighbouring poses of a sparse tree. 0.25 (14°) rather than
+  /// 0.15: a turning body must change configuration to keep its heading (each is stored at
+  /// headings ~40° apart), and the neighbours are then within reach (docs/benchmarks.md).
+  double pose_quantum = 0.25;
   /// The same for the root's rotation: the default tree turns each configuration to headings
   /// 40–45° apart, so about half of that.
   double heading_quantum = 0.35;
