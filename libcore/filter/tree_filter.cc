@@ -24,7 +24,8 @@ bool FilterOptions::Check() const {
          prior_floor < 1.0 && part_floor > 0.0 && part_floor < 1.0 &&
          occlusion_factor >= 1.0 && frame_rate > 0.0 &&
          max_survivors >= 1 && max_particles >= 1 && max_particles <= 64 && max_prior_candidates >= 1 &&
-         lost_distance > 0.0 && lost_frames >= 1 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0;
+         lost_distance > 0.0 && lost_frames >= 1 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
+         redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0;
 }
 
 TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
@@ -93,6 +94,65 @@ void TreeFilter::reset() {
   bad_frames_ = 0;
   had_pose_ = false;
   turn_ = 0.0;
+  tracked_frames_ = 0;
+}
+
+TreeFilter::Track TreeFilter::saveTrack() const {
+  return {particles_, rotations_, log_weights_, scale_, turn_, last_heading_, bad_frames_, had_pose_};
+}
+
+void TreeFilter::restoreTrack(const Track& t) {
+  particles_ = t.particles;
+  rotations_ = t.rotations;
+  log_weights_ = t.log_weights;
+  scale_ = t.scale;
+  turn_ = t.turn;
+  last_heading_ = t.last_heading;
+  bad_frames_ = t.bad_frames;
+  had_pose_ = t.had_pose;
+}
+
+Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
+  const bool redetect = options_.redetect_interval > 0 && !particles_.empty() &&
+                        ++tracked_frames_ % options_.redetect_interval == 0;
+  if (!redetect) return filterStep(obs, hidden_parts, nullptr);
+  // The track's frame, then a detection near its heading from the same state but the particles.
+  const Track before = saveTrack();
+  Estimate tracked = filterStep(obs, hidden_parts, nullptr);
+  if (!tracked.has_pose) return tracked;
+  const Track after = saveTrack();
+  restoreTrack(before);
+  particles_.clear();
+  scale_ = 0.0;
+  turn_ = 0.0;
+  const float center = headingOf(tracked.pose.rotations[0]);
+  Estimate found = filterStep(obs, nullptr, &center);
+  const float found_heading = found.has_pose ? headingOf(found.pose.rotations[0]) : center;
+  auto turned = [](float a, float b) { return std::fabs(std::remainder(static_cast<double>(a) - b, 2.0 * M_PI)); };
+  if (!found.has_pose || found.distance >= options_.redetect_ratio * tracked.distance ||
+      turned(found_heading, center) > options_.redetect_turn) {
+    restoreTrack(after);
+    tracked.evaluated += found.evaluated;
+    return tracked;
+  }
+  // Taken over, without the detection's particles that face another way: its members include
+  // the depth-flipped twin of each pose, which casts the same silhouette.
+  std::vector<Particle> kept;
+  double total = 0.0;
+  for (const Particle& p : particles_) {
+    if (turned(headingOf(p.pose.rotations[0]), found_heading) > options_.redetect_turn) continue;
+    kept.push_back(p);
+    total += p.weight;
+  }
+  for (Particle& p : kept) {
+    p.weight /= total;
+    p.log_weight = std::log(p.weight);
+  }
+  particles_.swap(kept);
+  gatherRotations();
+  found.state = TrackState::kTracking;
+  found.evaluated += tracked.evaluated;
+  return found;
 }
 
 Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int level) const {
@@ -401,7 +461,8 @@ Placement TreeFilter::refine(std::uint32_t node, Placement placement, const Obse
   return placement;
 }
 
-Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
+Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts,
+                                const float* window_center) {
   Estimate estimate;
   const int levels = tree_.levelCount();
   if (obs.empty()) {
@@ -440,8 +501,13 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   const TreeLevel& top = tree_.level(0);
   if (particles_.empty()) {
     candidates.reserve(top.node_count);
-    for (std::uint32_t i = 0; i < top.node_count; ++i)
-      candidates.push_back({top.first_node + i, {}, 0.0, detectionPrior(tree_.heading(top.first_node + i)), 0.0});
+    for (std::uint32_t i = 0; i < top.node_count; ++i) {
+      const float heading = tree_.heading(top.first_node + i);
+      if (window_center &&
+          std::fabs(std::remainder(static_cast<double>(heading) - *window_center, 2.0 * M_PI)) > options_.redetect_window)
+        continue;
+      candidates.push_back({top.first_node + i, {}, 0.0, detectionPrior(heading), 0.0});
+    }
   } else {
     topCandidates(candidates);
   }

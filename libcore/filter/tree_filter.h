@@ -50,6 +50,17 @@ struct FilterOptions {
   /// fits: after `lost_frames` such frames the state is lost.
   double lost_distance = 0.08;
   int lost_frames = 3;
+  /// Every this many tracked frames a detection restricted to the top-level poses within
+  /// `redetect_window` (radians) of the track's heading runs beside the track, and the track
+  /// takes it over when its distance is below `redetect_ratio` of the track's and its heading
+  /// within `redetect_turn` of the track's (keeping only its particles that are): the track's
+  /// candidates come from its prior, so a pose far from the last — arms spread where they were
+  /// forward, the body further round in a turn — is otherwise out of reach however well it fits.
+  /// 0 disables it.
+  int redetect_interval = 8;
+  double redetect_window = 0.785;  ///< 45°
+  double redetect_ratio = 0.85;
+  double redetect_turn = 0.524;    ///< 30°: never the depth-flipped twin, which fits as well
   /// Detection (no prior): how far (radians, a Gaussian's σ) the person's heading is expected
   /// to be from facing the camera. A silhouette cannot tell front from back — a body seen from
   /// behind looks like its mirror image from the front — and someone who steps in front of a
@@ -122,6 +133,21 @@ class TreeFilter {
     double log_weight;
   };
 
+  // What a frame changes, saved and restored around the re-detection (step).
+  struct Track {
+    std::vector<Particle> particles;
+    std::vector<std::array<float, 64>> rotations;
+    std::array<float, 64> log_weights;
+    double scale, turn, last_heading;
+    int bad_frames;
+    bool had_pose;
+  };
+  Track saveTrack() const;
+  void restoreTrack(const Track& track);
+  // One frame of the filter: tracking with the particles, or detection without; a detection
+  // with `window_center` set looks only at the top-level poses within redetect_window of it.
+  Estimate filterStep(const Observation& observation, const std::array<bool, kNumBodyParts>* hidden_parts,
+                      const float* window_center);
   Placement align(std::uint32_t node, const Observation& obs, int level) const;
   double evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
                   int level) const;
@@ -163,6 +189,7 @@ class TreeFilter {
   std::array<float, 3> log_floors_{};  // log(1 − part floor), log(part floor), log(prior floor)
   std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
   double last_heading_ = 0.0;
+  long tracked_frames_ = 0;  // frames tracked since the last detection, for redetect_interval
   int bad_frames_ = 0;
   bool had_pose_ = false;
 };
