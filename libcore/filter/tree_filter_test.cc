@@ -241,6 +241,35 @@ START_TEST(test_occlusion_hides_the_arm_behind_the_torso) {
 }
 END_TEST
 
+// The re-detection runs beside the track from the track's own state: when it is not taken
+// over, the track goes on exactly as without it (everything a frame changes is restored).
+START_TEST(test_redetection_not_taken_leaves_the_track_alone) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  const Motion clip = loadMotion(bundledMotionPath("13_29"), f.body.skeleton);
+  FilterOptions plain, beside;
+  plain.redetect_interval = 0;
+  beside.redetect_interval = 1;    // every frame
+  beside.redetect_ratio = 1e-12;   // never good enough to take over
+  TreeFilter a(f.tree, f.body.skeleton, plain), b(f.tree, f.body.skeleton, beside);
+  int more = 0;
+  for (double t = 1.0; t < 2.5; t += 1.0 / 30) {
+    Pose pose = samplePose(clip, t);
+    pose.root.x = pose.root.z = 0;
+    const Observation obs = observeMask(render(pose, renderer));
+    const Estimate ea = a.step(obs), eb = b.step(obs);
+    ck_assert(ea.has_pose && eb.has_pose);
+    ck_assert_uint_eq(ea.node, eb.node);
+    ck_assert_uint_eq(ea.member, eb.member);
+    ck_assert_double_eq(ea.placement.scale, eb.placement.scale);
+    ck_assert_double_eq(ea.placement.dx, eb.placement.dx);
+    ck_assert_double_eq(ea.confidence, eb.confidence);
+    more += eb.evaluated > ea.evaluated;  // the detections' work is counted
+  }
+  ck_assert_int_gt(more, 30);
+}
+END_TEST
+
 static Suite* tree_filter_suite(void) {
   Suite* s = suite_create("tree_filter");
   TCase* tc = tcase_create("filter");
@@ -251,6 +280,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_test(tc, test_lost_and_recovered);
   tcase_add_test(tc, test_no_confident_pose_for_a_non_person);
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
+  tcase_add_test(tc, test_redetection_not_taken_leaves_the_track_alone);
   suite_add_tcase(s, tc);
   return s;
 }
