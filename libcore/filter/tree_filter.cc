@@ -17,6 +17,20 @@ namespace {
 
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
+// The signed turn from heading b to heading a (radians), in [−π, π].
+double headingChange(double a, double b) { return std::remainder(a - b, 2.0 * M_PI); }
+
+// Weights that sum to one, and their logarithms.
+template <class Particles>
+void normaliseWeights(Particles& particles) {
+  double total = 0.0;
+  for (const auto& p : particles) total += p.weight;
+  for (auto& p : particles) {
+    p.weight /= total;
+    p.log_weight = std::log(p.weight);
+  }
+}
+
 }  // namespace
 
 bool FilterOptions::Check() const {
@@ -128,7 +142,7 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   const float center = headingOf(tracked.pose.rotations[0]);
   Estimate found = filterStep(obs, nullptr, &center);
   const float found_heading = found.has_pose ? headingOf(found.pose.rotations[0]) : center;
-  auto turned = [](float a, float b) { return std::fabs(std::remainder(static_cast<double>(a) - b, 2.0 * M_PI)); };
+  auto turned = [](float a, float b) { return std::fabs(headingChange(a, b)); };
   if (!found.has_pose || found.distance >= options_.redetect_ratio * tracked.distance ||
       turned(found_heading, center) > options_.redetect_turn) {
     restoreTrack(after);
@@ -138,16 +152,9 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   // Taken over, without the detection's particles that face another way: its members include
   // the depth-flipped twin of each pose, which casts the same silhouette.
   std::vector<Particle> kept;
-  double total = 0.0;
-  for (const Particle& p : particles_) {
-    if (turned(headingOf(p.pose.rotations[0]), found_heading) > options_.redetect_turn) continue;
-    kept.push_back(p);
-    total += p.weight;
-  }
-  for (Particle& p : kept) {
-    p.weight /= total;
-    p.log_weight = std::log(p.weight);
-  }
+  for (const Particle& p : particles_)
+    if (turned(headingOf(p.pose.rotations[0]), found_heading) <= options_.redetect_turn) kept.push_back(p);
+  normaliseWeights(kept);
   particles_.swap(kept);
   gatherRotations();
   found.state = TrackState::kTracking;
@@ -503,9 +510,7 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
     candidates.reserve(top.node_count);
     for (std::uint32_t i = 0; i < top.node_count; ++i) {
       const float heading = tree_.heading(top.first_node + i);
-      if (window_center &&
-          std::fabs(std::remainder(static_cast<double>(heading) - *window_center, 2.0 * M_PI)) > options_.redetect_window)
-        continue;
+      if (window_center && std::fabs(headingChange(heading, *window_center)) > options_.redetect_window) continue;
       candidates.push_back({top.first_node + i, {}, 0.0, detectionPrior(heading), 0.0});
     }
   } else {
@@ -588,19 +593,14 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
 
   particles_.clear();
   const double top_post = best.log_post;
-  double total = 0.0;
   for (const Member* ranked_member : ranked) {
     const Member& m = *ranked_member;
     if (static_cast<int>(particles_.size()) >= options_.max_particles) break;
     const double w = std::exp(m.log_post - top_post);
     if (w < 1e-6) break;
     particles_.push_back({m.node, m.pose, m.placement, w, 0.0});
-    total += w;
   }
-  for (Particle& p : particles_) {
-    p.weight /= total;
-    p.log_weight = std::log(p.weight);
-  }
+  normaliseWeights(particles_);
   scale_ = best.placement.scale;
   // The turn about the vertical continues (a constant rate, smoothed): the one part of the
   // motion that the first-order model of eq. 8 is extended for, because a silhouette turning
@@ -608,7 +608,7 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
   // the camera (docs/elements/treefilter.md).
   const float heading = headingOf(best.pose.rotations[0]);
   if (had_prior && options_.turn_smoothing > 0.0) {
-    const double change = std::remainder(static_cast<double>(heading) - last_heading_, 2.0 * M_PI);
+    const double change = headingChange(heading, last_heading_);
     turn_ = std::clamp((1.0 - options_.turn_smoothing) * turn_ + options_.turn_smoothing * change, -0.35, 0.35);
   } else {
     turn_ = 0.0;
