@@ -189,7 +189,7 @@ class TreeFilter {
   std::array<float, 3> log_floors_{};  // log(1 − part floor), log(part floor), log(prior floor)
   std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
   double last_heading_ = 0.0;
-  long tracked_frames_ = 0;  // frames tracked since the last detection, for redetect_interval
+  long tracked_frames_ = 0;  // frames tracked, for redetect_interval
   int bad_frames_ = 0;
   bool had_pose_ = false;
 };
