@@ -39,7 +39,8 @@ bool FilterOptions::Check() const {
          occlusion_factor >= 1.0 && frame_rate > 0.0 &&
          max_survivors >= 1 && max_particles >= 1 && max_particles <= 64 && max_prior_candidates >= 1 &&
          lost_distance > 0.0 && lost_frames >= 1 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
-         redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0;
+         redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0 &&
+         redetect_depth >= 0.0 && redetect_depth_ratio > 0.0;
 }
 
 TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
@@ -143,7 +144,12 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   Estimate found = filterStep(obs, nullptr, &center);
   const float found_heading = found.has_pose ? headingOf(found.pose.rotations[0]) : center;
   auto turned = [](float a, float b) { return std::fabs(headingChange(a, b)); };
-  if (!found.has_pose || found.distance >= options_.redetect_ratio * tracked.distance ||
+  // A detection that puts the person more than redetect_depth nearer or further must fit much
+  // better: a box made shorter by a crouch also fits a standing body further away.
+  const bool moves_in_depth =
+      found.has_pose && std::fabs(std::log(found.placement.scale / tracked.placement.scale)) > options_.redetect_depth;
+  const double ratio = moves_in_depth ? options_.redetect_depth_ratio : options_.redetect_ratio;
+  if (!found.has_pose || found.distance >= ratio * tracked.distance ||
       turned(found_heading, center) > options_.redetect_turn) {
     restoreTrack(after);
     tracked.evaluated += found.evaluated;

@@ -61,6 +61,13 @@ struct FilterOptions {
   double redetect_window = 0.785;  ///< 45°
   double redetect_ratio = 0.85;
   double redetect_turn = 0.524;    ///< 30°: never the depth-flipped twin, which fits as well
+  /// ... and below `redetect_depth_ratio` of it when it puts the person nearer or further than
+  /// the track by more than `redetect_depth` (the log of the ratio of their scales; 0.1: 10 %).
+  /// Without it a crouch the track lags behind is taken for a standing body further away (its
+  /// box is as short), and the track stays there; a far pose at a better depth (the track's
+  /// arms up where they are spread, its scale 15 % off) still fits twice as well.
+  double redetect_depth = 0.1;
+  double redetect_depth_ratio = 0.5;
   /// Detection (no prior): how far (radians, a Gaussian's σ) the person's heading is expected
   /// to be from facing the camera. A silhouette cannot tell front from back — a body seen from
   /// behind looks like its mirror image from the front — and someone who steps in front of a

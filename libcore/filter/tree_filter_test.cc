@@ -251,6 +251,7 @@ START_TEST(test_redetection_not_taken_leaves_the_track_alone) {
   plain.redetect_interval = 0;
   beside.redetect_interval = 1;    // every frame
   beside.redetect_ratio = 1e-12;   // never good enough to take over
+  beside.redetect_depth_ratio = 1e-12;
   TreeFilter a(f.tree, f.body.skeleton, plain), b(f.tree, f.body.skeleton, beside);
   int more = 0;
   for (double t = 1.0; t < 2.5; t += 1.0 / 30) {
