@@ -421,7 +421,7 @@ make_observation (const GstMocapPyramidMeta * pyramid, const GstMocapSilhouetteM
   obs.levels.resize (pyramid->n_levels);
   for (guint l = 0; l < pyramid->n_levels; l++)
     obs.levels[l].assign (mocap::gst::planeMat (pyramid->levels[l].mask),
-        mocap::gst::planeMat (pyramid->levels[l].weight));
+        mocap::gst::planeMat (pyramid->levels[l].weight), obs.window, obs.working);
 }
 
 static void

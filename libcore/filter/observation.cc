@@ -4,12 +4,32 @@
 
 namespace mocap {
 
-ObservedLevel::ObservedLevel(const cv::Mat& mask, const cv::Mat& weight) { assign(mask, weight); }
+ObservedLevel::ObservedLevel(const cv::Mat& mask, const cv::Mat& weight, const cv::Rect2d& window, cv::Size working) {
+  assign(mask, weight, window, working);
+}
 
-void ObservedLevel::assign(const cv::Mat& mask, const cv::Mat& weight) {
+void ObservedLevel::assign(const cv::Mat& mask, const cv::Mat& weight, const cv::Rect2d& window, cv::Size working) {
   CV_Assert(mask.type() == CV_8U && weight.type() == CV_32F && mask.size() == weight.size());
   width_ = mask.cols;
   height_ = mask.rows;
+  // The level's pixels whose centres the frame shows (a level pixel u is working pixel
+  // window.x + (u + ½)·window.width / width − ½), and whether the frame reaches beyond each edge.
+  cv::Rect seen(0, 0, width_, height_);
+  charged_ = {1, 1, 1, 1};
+  if (!working.empty() && window.width > 0 && window.height > 0) {
+    const double kx = window.width / width_, ky = window.height / height_;
+    const auto first = [](double origin, double k, int n) {  // the first level pixel at or after working −½
+      return std::clamp(static_cast<int>(std::ceil(-origin / k - 0.5)), 0, n);
+    };
+    const auto end = [](double origin, double k, double size, int n) {  // one past the last before size −½
+      return std::clamp(static_cast<int>(std::ceil((size - origin) / k - 0.5)), 0, n);
+    };
+    const int x0 = first(window.x, kx, width_), x1 = end(window.x, kx, working.width, width_);
+    const int y0 = first(window.y, ky, height_), y1 = end(window.y, ky, working.height, height_);
+    seen = cv::Rect(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
+    charged_ = {window.y > 0.0, window.y + window.height < working.height, window.x > 0.0,
+                window.x + window.width < working.width};
+  }
   inside_sum_ = 0.0;
   area_ = 0;
   box_ = cv::Rect();
@@ -24,8 +44,11 @@ void ObservedLevel::assign(const cv::Mat& mask, const cv::Mat& weight) {
     double* p = &prefix_[static_cast<size_t>(y) * (width_ + 1)];
     double acc = 0.0;
     p[0] = 0.0;
+    const bool row_seen = y >= seen.y && y < seen.y + seen.height;
     for (int x = 0; x < width_; ++x) {
-      if (m[x]) {
+      if (!row_seen || x < seen.x || x >= seen.x + seen.width) {
+        // beyond the frame: nothing is seen there, the person or not
+      } else if (m[x]) {
         acc -= w[x];
         inside_sum_ += w[x];
         ++area_;
@@ -43,15 +66,18 @@ void ObservedLevel::assign(const cv::Mat& mask, const cv::Mat& weight) {
     box_ = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
     centroid_ = cv::Point2d(sx / area_, sy / area_);
   }
-  // the largest weight on the edge, outside the silhouette
+  // the largest weight on the edge, outside the silhouette, where the frame shows it
   float edge = 0.0f;
+  const auto consider = [&](int x, int y) {
+    if (seen.contains(cv::Point(x, y)) && !mask.at<std::uint8_t>(y, x)) edge = std::max(edge, weight.at<float>(y, x));
+  };
   for (int x = 0; x < width_; ++x) {
-    if (!mask.at<std::uint8_t>(0, x)) edge = std::max(edge, weight.at<float>(0, x));
-    if (!mask.at<std::uint8_t>(height_ - 1, x)) edge = std::max(edge, weight.at<float>(height_ - 1, x));
+    consider(x, 0);
+    consider(x, height_ - 1);
   }
   for (int y = 0; y < height_; ++y) {
-    if (!mask.at<std::uint8_t>(y, 0)) edge = std::max(edge, weight.at<float>(y, 0));
-    if (!mask.at<std::uint8_t>(y, width_ - 1)) edge = std::max(edge, weight.at<float>(y, width_ - 1));
+    consider(0, y);
+    consider(width_ - 1, y);
   }
   outside_weight_ = edge > 0.0f ? edge : 1.0f;
 }
@@ -65,7 +91,7 @@ Observation observeMask(const cv::Mat& mask, const PyramidOptions& options) {
   const cv::Rect window = pyramidWindow(obs.person, options.levels[0], options.margin);
   obs.window = window;
   for (const PyramidLevel& level : computePyramid(mask, window, options))
-    obs.levels.emplace_back(level.mask, level.weight);
+    obs.levels.emplace_back(level.mask, level.weight, obs.window, obs.working);
   return obs;
 }
 

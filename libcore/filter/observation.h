@@ -10,6 +10,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -28,17 +29,29 @@ class ObservedLevel {
   /// @brief From a level's mask (CV_8U, 255 inside) and weight map (CV_32F), both of the level's
   /// size. A model pixel beyond the level's edges costs the largest weight on the edge: it is
   /// outside the observed silhouette, at least as far from it as the edge.
-  ObservedLevel(const cv::Mat& mask, const cv::Mat& weight);
+  ///
+  /// With the level's `window` (working pixels) and the `working` frame's size, the parts of the
+  /// window beyond the frame — where the person may be, unseen — cost nothing: a model pixel
+  /// there, or beyond an edge of the level that lies outside the frame, neither matches nor
+  /// misses. Without them the whole level is in the frame.
+  ObservedLevel(const cv::Mat& mask, const cv::Mat& weight, const cv::Rect2d& window = {},
+                cv::Size working = {});
   /// @brief The same for a new frame, in the memory of the last when the size is the same (a
   /// stream's levels are: 0.8 MB of sums a frame at the default sizes).
-  void assign(const cv::Mat& mask, const cv::Mat& weight);
+  void assign(const cv::Mat& mask, const cv::Mat& weight, const cv::Rect2d& window = {}, cv::Size working = {});
 
   int width() const { return width_; }
   int height() const { return height_; }
   /// Σ w over the observed silhouette: the cost of a model that covers nothing.
   double insideSum() const { return inside_sum_; }
-  /// What a model pixel beyond the level's edges costs.
+  /// What a model pixel beyond the level's edges costs (beyond an edge in the frame).
   float outsideWeight() const { return outside_weight_; }
+  /// Whether the level's top, bottom, left and right edges are in the frame (1) or beyond it
+  /// (0): whether a model pixel beyond that edge is charged outsideWeight().
+  int chargedAbove() const { return charged_[0]; }
+  int chargedBelow() const { return charged_[1]; }
+  int chargedLeft() const { return charged_[2]; }
+  int chargedRight() const { return charged_[3]; }
   /// Σ V(x) for x in [x0, x1) of `row` (0 ≤ x0 ≤ x1 ≤ width, 0 ≤ row < height).
   double rowSum(int row, int x0, int x1) const {
     const double* p = &prefix_[static_cast<size_t>(row) * (width_ + 1)];
@@ -57,6 +70,7 @@ class ObservedLevel {
   cv::Point2d centroid_;
   double inside_sum_ = 0.0;
   float outside_weight_ = 0.0f;
+  std::array<int, 4> charged_{1, 1, 1, 1};
   int area_ = 0;
   cv::Rect box_;
 };
@@ -104,8 +118,10 @@ struct LevelMap {
 template <class ForEachSpan>
 MOCAP_SPANCODE_INLINE double mappedDistance(const ObservedLevel& level, const LevelMap& map, ForEachSpan&& for_each) {
   double sum = level.insideSum();
-  double outside_pixels = 0.0;
+  double outside_pixels = 0.0;  // beyond an edge in the frame
   const int w = level.width(), h = level.height();
+  const int above = level.chargedAbove(), below = level.chargedBelow();
+  const int left = level.chargedLeft(), right = level.chargedRight();
   // Tree pixel u covers [u − ½, u + ½); an observed pixel belongs to the model when its centre
   // falls inside: the observed pixels c with ax·(u − ½) + bx ≤ c < ax·(u + ½) + bx, i.e.
   // c from ceil(ax·(u − ½) + bx).
@@ -116,16 +132,22 @@ MOCAP_SPANCODE_INLINE double mappedDistance(const ObservedLevel& level, const Le
     const int u0 = static_cast<int>(std::ceil(map.ax * x0 + col_origin));
     const int u1 = static_cast<int>(std::ceil(map.ax * x1 + col_origin));
     if (v1 <= v0 || u1 <= u0) return;
-    const int cu0 = std::max(u0, 0), cu1 = std::min(u1, w);
-    const int width_in = std::max(0, cu1 - cu0);
-    for (int v = v0; v < v1; ++v) {
-      if (v < 0 || v >= h || width_in == 0) {
-        outside_pixels += u1 - u0;
-        continue;
-      }
-      sum += level.rowSum(v, cu0, cu1);
-      outside_pixels += (u1 - u0) - width_in;
+    if (v0 >= 0 && v1 <= h && u0 >= 0 && u1 <= w) {  // the span within the level: the usual case
+      for (int v = v0; v < v1; ++v) sum += level.rowSum(v, u0, u1);
+      return;
     }
+    const int cu0 = std::max(u0, 0), cu1 = std::min(u1, w);
+    const int cv0 = std::max(v0, 0), cv1 = std::min(v1, h);
+    // the span's pixels left and right of the level, and its rows above, within and below it
+    const int length = u1 - u0;
+    const int beyond_left = std::clamp(-u0, 0, length), beyond_right = std::clamp(u1 - w, 0, length);
+    const int rows_in = std::max(0, cv1 - cv0);
+    const int charged_length = length - (1 - left) * beyond_left - (1 - right) * beyond_right;
+    outside_pixels += (above * std::clamp(-v0, 0, v1 - v0) + below * std::clamp(v1 - std::max(v0, h), 0, v1 - v0)) *
+                          charged_length +
+                      rows_in * (left * beyond_left + right * beyond_right);
+    if (cu1 > cu0)
+      for (int v = cv0; v < cv1; ++v) sum += level.rowSum(v, cu0, cu1);
   });
   sum += outside_pixels * level.outsideWeight();
   return sum / (static_cast<double>(w) * h);

@@ -36,20 +36,34 @@ auto spansOf(const cv::Mat& mask) {
   };
 }
 
-// The dense weighted XOR of `model` (at tree resolution, mapped by `map`) against the level.
-double denseDistance(const cv::Mat& obs_mask, const cv::Mat& weight, const cv::Mat& model,
-                     const LevelMap& map, float outside_weight) {
+// Whether the frame (`working`) shows level pixel (u, v) of a level of `size` over `window`: its
+// centre, in working pixels, inside the frame. An empty `working`: the whole level is in it.
+bool inFrame(int u, int v, cv::Size size, const cv::Rect2d& window, cv::Size working) {
+  if (working.empty()) return true;
+  const double x = window.x + (u + 0.5) * window.width / size.width - 0.5;
+  const double y = window.y + (v + 0.5) * window.height / size.height - 0.5;
+  return x >= -0.5 && x < working.width - 0.5 && y >= -0.5 && y < working.height - 0.5;
+}
+
+// The dense weighted XOR of `model` (at tree resolution, mapped by `map`) against the level:
+// only where the frame shows the level, and beyond the level only beyond its edges in the frame.
+double denseDistance(const cv::Mat& obs_mask, const cv::Mat& weight, const cv::Mat& model, const LevelMap& map,
+                     float outside_weight, const cv::Rect2d& window = {}, cv::Size working = {}) {
   double sum = 0;
   // observed pixels: model value by the inverse map (pixel centre rule)
   for (int v = 0; v < obs_mask.rows; ++v)
     for (int u = 0; u < obs_mask.cols; ++u) {
+      if (!inFrame(u, v, obs_mask.size(), window, working)) continue;
       const int tu = static_cast<int>(std::floor((u - map.bx) / map.ax + 0.5));
       const int tv = static_cast<int>(std::floor((v - map.by) / map.ay + 0.5));
       const bool m = tu >= 0 && tv >= 0 && tu < model.cols && tv < model.rows && model.at<uchar>(tv, tu);
       const bool o = obs_mask.at<uchar>(v, u);
       if (m != o) sum += weight.at<float>(v, u);
     }
-  // model pixels mapped beyond the level
+  // model pixels mapped beyond the level: charged unless beyond an edge that is out of the frame
+  const bool framed = !working.empty();
+  const bool top_in = !framed || window.y > 0, bottom_in = !framed || window.y + window.height < working.height;
+  const bool left_in = !framed || window.x > 0, right_in = !framed || window.x + window.width < working.width;
   for (int tv = 0; tv < model.rows; ++tv)
     for (int tu = 0; tu < model.cols; ++tu) {
       if (!model.at<uchar>(tv, tu)) continue;
@@ -58,8 +72,13 @@ double denseDistance(const cv::Mat& obs_mask, const cv::Mat& weight, const cv::M
       const int u0 = static_cast<int>(std::ceil(map.ax * (tu - 0.5) + map.bx));
       const int u1 = static_cast<int>(std::ceil(map.ax * (tu + 0.5) + map.bx));
       for (int v = v0; v < v1; ++v)
-        for (int u = u0; u < u1; ++u)
-          if (v < 0 || u < 0 || v >= obs_mask.rows || u >= obs_mask.cols) sum += outside_weight;
+        for (int u = u0; u < u1; ++u) {
+          if (!(v < 0 || u < 0 || v >= obs_mask.rows || u >= obs_mask.cols)) continue;
+          if ((v < 0 && !top_in) || (v >= obs_mask.rows && !bottom_in) || (u < 0 && !left_in) ||
+              (u >= obs_mask.cols && !right_in))
+            continue;
+          sum += outside_weight;
+        }
     }
   return sum / (obs_mask.cols * obs_mask.rows);
 }
@@ -82,6 +101,53 @@ START_TEST(test_span_sums_equal_dense_weighted_xor) {
                     "seed %d a %.2f: spans %.6f dense %.6f", seed, map.ax, spans, dense);
     }
   }
+}
+END_TEST
+
+// A window reaching beyond the frame (a person near its edge, or cut by it): what the frame does
+// not show costs nothing, seen through the window or beyond the level's edges.
+START_TEST(test_span_sums_beyond_the_frame_equal_dense) {
+  const cv::Size level(80, 60), working(320, 240);
+  const cv::Rect2d windows[] = {{200, 150, 160, 120},   // beyond the bottom and right
+                                {-37, -21, 160, 120},   // beyond the top and left
+                                {-20, 100, 360, 270},   // beyond three sides
+                                {60, 40, 160, 120}};    // inside: as without a frame
+  for (int seed = 0; seed < 4; ++seed) {
+    const cv::Mat obs = randomBlobs(level, seed, 4);
+    cv::Mat weight(level, CV_32F);
+    cv::RNG(seed + 200).fill(weight, cv::RNG::UNIFORM, 0.0, 10.0);
+    const cv::Mat model = randomBlobs(cv::Size(80, 60), seed + 70, 3);
+    for (const cv::Rect2d& window : windows) {
+      const ObservedLevel observed(obs, weight, window, working);
+      for (const LevelMap map : {LevelMap{1, 1, 0, 0}, LevelMap{1.7, 1.7, -9.3, 12.4}, LevelMap{2.2, 2.2, 40, -30},
+                                 LevelMap{1.3, 1.3, -30, 25}}) {
+        const double spans = mappedDistance(observed, map, spansOf(model));
+        const double dense = denseDistance(obs, weight, model, map, observed.outsideWeight(), window, working);
+        ck_assert_msg(std::fabs(spans - dense) < 1e-6 * std::max(1.0, dense), "seed %d window (%.0f, %.0f): spans %.6f dense %.6f",
+                      seed, window.x, window.y, spans, dense);
+      }
+    }
+    // the window inside the frame: the same as a level with no frame
+    const ObservedLevel inside(obs, weight, windows[3], working), unframed(obs, weight);
+    ck_assert_double_eq(mappedDistance(inside, LevelMap{1.3, 1.3, -30, 25}, spansOf(model)),
+                        mappedDistance(unframed, LevelMap{1.3, 1.3, -30, 25}, spansOf(model)));
+  }
+  // A model that runs on below the frame costs what it costs cut at the frame's edge.
+  cv::Mat person(level, CV_8U, cv::Scalar(0));
+  cv::rectangle(person, cv::Rect(30, 10, 20, 50), 255, cv::FILLED);  // the level's bottom rows
+  const cv::Mat flat(level, CV_32F, cv::Scalar(1.0f));
+  const cv::Rect2d low(100, 160, 160, 120);  // rows 40 .. 59 of the level are below the frame
+  const ObservedLevel observed(person, flat, low, working);
+  cv::Mat longer(level, CV_8U, cv::Scalar(0)), cut(level, CV_8U, cv::Scalar(0));
+  cv::rectangle(longer, cv::Rect(30, 10, 20, 50), 255, cv::FILLED);
+  cv::rectangle(cut, cv::Rect(30, 10, 20, 30), 255, cv::FILLED);  // to row 39, where the frame ends
+  ck_assert(mappedDistance(observed, LevelMap{}, spansOf(longer)) < 1e-12);
+  ck_assert(mappedDistance(observed, LevelMap{}, spansOf(cut)) < 1e-12);
+  cv::Mat shorter(level, CV_8U, cv::Scalar(0));
+  cv::rectangle(shorter, cv::Rect(30, 10, 20, 25), 255, cv::FILLED);  // to row 34: 5 rows missed
+  ck_assert(std::fabs(mappedDistance(observed, LevelMap{}, spansOf(shorter)) * level.area() - 5 * 20) < 1e-9);
+  ck_assert_int_eq(observed.chargedBelow(), 0);
+  ck_assert_int_eq(observed.chargedAbove(), 1);
 }
 END_TEST
 
@@ -118,6 +184,7 @@ static Suite* observation_suite(void) {
   Suite* s = suite_create("observation");
   TCase* tc = tcase_create("spans");
   tcase_add_test(tc, test_span_sums_equal_dense_weighted_xor);
+  tcase_add_test(tc, test_span_sums_beyond_the_frame_equal_dense);
   tcase_add_test(tc, test_identical_silhouettes_cost_nothing);
   tcase_add_test(tc, test_level_map_inverts_the_window);
   suite_add_tcase(s, tc);

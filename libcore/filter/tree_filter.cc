@@ -127,6 +127,17 @@ void TreeFilter::restoreTrack(const Track& t) {
   had_pose_ = t.had_pose;
 }
 
+namespace {
+
+// A person cut by the frame's bottom edge (and not its top): the box's bottom is not the feet,
+// so align() puts the heads together instead. Cut at either edge, the box's height is not the
+// body's.
+bool cutAtBottom(const Observation& obs) { return obs.person.y + obs.person.height >= obs.working.height; }
+bool cutAtTop(const Observation& obs) { return obs.person.y <= 0; }
+bool headsTogether(const Observation& obs) { return cutAtBottom(obs) && !cutAtTop(obs); }
+
+}  // namespace
+
 Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
   const bool redetect = options_.redetect_interval > 0 && !particles_.empty() &&
                         ++tracked_frames_ % options_.redetect_interval == 0;
@@ -168,29 +179,35 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   return found;
 }
 
-Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int level) const {
+cv::Point2d TreeFilter::anchor(std::uint32_t node, const Observation& obs, int level) const {
   // The node's box and centroid in canonical working pixels (edges at ±½ of pixel centres).
+  const double k = static_cast<double>(canonical_.width) / tree_.level(level).width;
+  const NodeBox& b = boxes_[node];
+  return {k * (b.cx + 0.5) - 0.5, headsTogether(obs) ? k * b.y0 - 0.5 : k * b.y1 - 0.5};
+}
+
+Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int level) const {
   const TreeLevel& tl = tree_.level(level);
   const double k = static_cast<double>(canonical_.width) / tl.width;
   const NodeBox& b = boxes_[node];
   const double node_height = k * (b.y1 - b.y0);
-  const double node_bottom = k * b.y1 - 0.5;
-  const double node_cx = k * (b.cx + 0.5) - 0.5;
   // The observed person: its box in working pixels, its centroid from the level's mask.
   const ObservedLevel& ol = obs.levels[level];
   const double obs_height = obs.person.height;
-  const double obs_bottom = obs.person.y + obs.person.height - 0.5;
-  const double obs_cx = (ol.centroid().x + 0.5) * obs.window.width / ol.width() - 0.5 + obs.window.x;
+  const cv::Point2d observed((ol.centroid().x + 0.5) * obs.window.width / ol.width() - 0.5 + obs.window.x,
+                             headsTogether(obs) ? obs.person.y - 0.5 : obs.person.y + obs.person.height - 0.5);
 
   Placement p;
   double s = node_height > 0 ? obs_height / node_height : 1.0;
   if (scale_ > 0.0) {
-    // tracking: the depth changes slowly, so the scale moves towards the box ratio, not to it
-    s = std::clamp(0.5 * scale_ + 0.5 * s, 0.85 * scale_, 1.15 * scale_);
+    // tracking: the depth changes slowly, so the scale moves towards the box ratio, not to it;
+    // with the box cut it stays (refine() still moves it)
+    s = cutAtBottom(obs) || cutAtTop(obs) ? scale_ : std::clamp(0.5 * scale_ + 0.5 * s, 0.85 * scale_, 1.15 * scale_);
   }
+  const cv::Point2d a = anchor(node, obs, level);
   p.scale = s;
-  p.dx = obs_cx - s * node_cx;
-  p.dy = obs_bottom - s * node_bottom;
+  p.dx = observed.x - s * a.x;
+  p.dy = observed.y - s * a.y;
   return p;
 }
 
@@ -447,7 +464,15 @@ void TreeFilter::prune(std::vector<Candidate>& candidates, const Observation& ob
 Placement TreeFilter::refine(std::uint32_t node, Placement placement, const Observation& obs,
                              int level, double& distance) const {
   // A small search over the placement: shifts of a working pixel and 2% of scale, then halved.
+  // With the heads together (the feet cut off by the frame) the scale grows or shrinks about
+  // the head, which stays where align() put it: the only end of the body the frame shows.
+  // Otherwise about the canonical frame's origin, the shifts kept, as it has been tuned.
   double step_xy = 1.0, step_s = 0.02;
+  const cv::Point2d head = headsTogether(obs) ? anchor(node, obs, level) : cv::Point2d();
+  const auto rescaled = [&](const Placement& p, double f) {
+    const double s = p.scale * f;
+    return Placement{s, p.dx + (p.scale - s) * head.x, p.dy + (p.scale - s) * head.y};
+  };
   distance = evaluate(node, placement, obs, level);
   for (int round = 0; round < 3; ++round) {
     bool improved = true;
@@ -457,7 +482,7 @@ Placement TreeFilter::refine(std::uint32_t node, Placement placement, const Obse
       const Placement tries[] = {
           {base.scale, base.dx + step_xy, base.dy}, {base.scale, base.dx - step_xy, base.dy},
           {base.scale, base.dx, base.dy + step_xy}, {base.scale, base.dx, base.dy - step_xy},
-          {base.scale * (1 + step_s), base.dx, base.dy}, {base.scale * (1 - step_s), base.dx, base.dy},
+          rescaled(base, 1 + step_s), rescaled(base, 1 - step_s),
       };
       for (const Placement& t : tries) {
         const double d = evaluate(node, t, obs, level);

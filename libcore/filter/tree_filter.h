@@ -155,7 +155,13 @@ class TreeFilter {
   // with `window_center` set looks only at the top-level poses within redetect_window of it.
   Estimate filterStep(const Observation& observation, const std::array<bool, kNumBodyParts>* hidden_parts,
                       const float* window_center);
+  // Where a node's silhouette goes on the observed person's, at a level: its centroid's x on
+  // the person's, its feet on the box's bottom — its head on the box's top when the frame cuts
+  // the feet off — at the tracked scale moved towards the box's height ratio.
   Placement align(std::uint32_t node, const Observation& obs, int level) const;
+  // The node's point that align() pins, in canonical working pixels: its centroid's x and its
+  // box's bottom, or top with the heads together; refine() scales about the top.
+  cv::Point2d anchor(std::uint32_t node, const Observation& obs, int level) const;
   double evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
                   int level) const;
   // The prior of a node standing for its members' poses, or (node kNoTreeNode) of one pose.

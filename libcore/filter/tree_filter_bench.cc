@@ -77,7 +77,7 @@ void observe(const Frame& frame, Observation& obs, bool reuse) {
   obs.person = frame.person;
   obs.blobs = 1;
   obs.levels.resize(frame.levels.size());
-  for (std::size_t l = 0; l < frame.levels.size(); ++l) obs.levels[l].assign(frame.levels[l].mask, frame.levels[l].weight);
+  for (std::size_t l = 0; l < frame.levels.size(); ++l) obs.levels[l].assign(frame.levels[l].mask, frame.levels[l].weight, obs.window, obs.working);
 }
 
 double percentile(std::vector<double> v, double q) {

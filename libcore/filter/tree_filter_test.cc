@@ -271,6 +271,43 @@ START_TEST(test_redetection_not_taken_leaves_the_track_alone) {
 }
 END_TEST
 
+// A person coming towards the camera until the frame cuts the feet off: the depth and the 2D
+// joints are followed through the cut frames, the head kept where it is (align's heads together,
+// the unseen part of the window free).
+START_TEST(test_follows_a_person_the_frame_cuts) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  const Motion clip = loadMotion(bundledMotionPath("131_01"), f.body.skeleton);
+  TreeFilter filter(f.tree, f.body.skeleton, FilterOptions());
+  Pose pose = samplePose(clip, 0.5);
+  pose.root.x = pose.root.z = 0;
+  int cut = 0;
+  double worst_depth = 0.0, sum_error = 0.0;
+  for (int k = 0; k <= 45; ++k) {
+    const float closer = 25.0f * k;  // 3.5 m to 2.4 m
+    const cv::Mat mask = render(pose, renderer, 0.0f, closer);
+    const Observation obs = observeMask(mask);
+    const Estimate e = filter.step(obs);
+    ck_assert(e.has_pose);
+    if (obs.person.y + obs.person.height < mask.rows) continue;
+    ++cut;
+    Camera camera = f.tree.camera();
+    camera.placement.distance -= closer;
+    const JointTransforms t = forwardKinematics(f.body.skeleton, pose);
+    const double depth = camera.toCamera(t.positions[0]).z;
+    worst_depth = std::max(worst_depth, std::fabs(e.root_camera.z / depth - 1.0));
+    std::array<glm::vec2, kNumJoints> est;
+    for (int j = 0; j < kNumJoints; ++j) est[j] = e.joints_working[j];
+    sum_error += meanError(est, project(pose, 0.0f, closer));
+  }
+  // Measured: 1.5 % and 1.0 px; with the box's bottom taken for the feet 9.5 % and 2.7 px, with
+  // the unseen part of the window charged as background 6.3 % and 1.7 px.
+  ck_assert_int_gt(cut, 10);
+  ck_assert_msg(worst_depth < 0.04, "depth off by %.1f %% in a cut frame", 100 * worst_depth);
+  ck_assert_msg(sum_error / cut < 1.4, "mean 2D error %.2f px over the cut frames", sum_error / cut);
+}
+END_TEST
+
 static Suite* tree_filter_suite(void) {
   Suite* s = suite_create("tree_filter");
   TCase* tc = tcase_create("filter");
@@ -282,6 +319,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_test(tc, test_no_confident_pose_for_a_non_person);
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
   tcase_add_test(tc, test_redetection_not_taken_leaves_the_track_alone);
+  tcase_add_test(tc, test_follows_a_person_the_frame_cuts);
   suite_add_tcase(s, tc);
   return s;
 }
