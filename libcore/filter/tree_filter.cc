@@ -129,12 +129,19 @@ void TreeFilter::restoreTrack(const Track& t) {
 
 namespace {
 
-// A person cut by the frame's bottom edge (and not its top): the box's bottom is not the feet,
-// so align() puts the heads together instead. Cut at either edge, the box's height is not the
-// body's.
-bool cutAtBottom(const Observation& obs) { return obs.person.y + obs.person.height >= obs.working.height; }
-bool cutAtTop(const Observation& obs) { return obs.person.y <= 0; }
-bool headsTogether(const Observation& obs) { return cutAtBottom(obs) && !cutAtTop(obs); }
+// Which edges of the frame the person's box touches: there the box's edge is the frame's, not
+// the body's. Where one end of an axis is cut and the other not, align() pins the seen end —
+// the head when the feet are cut off, the seen side when one side is — and refine() scales
+// about it. Cut at the top or bottom, the box's height is not the body's.
+struct Cut {
+  bool top, bottom, left, right;
+  explicit Cut(const Observation& obs)
+      : top(obs.person.y <= 0), bottom(obs.person.y + obs.person.height >= obs.working.height),
+        left(obs.person.x <= 0), right(obs.person.x + obs.person.width >= obs.working.width) {}
+  bool any() const { return top || bottom || left || right; }
+  bool headsTogether() const { return bottom && !top; }
+  bool height() const { return top || bottom; }
+};
 
 }  // namespace
 
@@ -183,7 +190,9 @@ cv::Point2d TreeFilter::anchor(std::uint32_t node, const Observation& obs, int l
   // The node's box and centroid in canonical working pixels (edges at ±½ of pixel centres).
   const double k = static_cast<double>(canonical_.width) / tree_.level(level).width;
   const NodeBox& b = boxes_[node];
-  return {k * (b.cx + 0.5) - 0.5, headsTogether(obs) ? k * b.y0 - 0.5 : k * b.y1 - 0.5};
+  const Cut cut(obs);
+  const double x = cut.left && !cut.right ? k * b.x1 - 0.5 : cut.right && !cut.left ? k * b.x0 - 0.5 : k * (b.cx + 0.5) - 0.5;
+  return {x, cut.headsTogether() ? k * b.y0 - 0.5 : k * b.y1 - 0.5};
 }
 
 Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int level) const {
@@ -194,15 +203,18 @@ Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int leve
   // The observed person: its box in working pixels, its centroid from the level's mask.
   const ObservedLevel& ol = obs.levels[level];
   const double obs_height = obs.person.height;
-  const cv::Point2d observed((ol.centroid().x + 0.5) * obs.window.width / ol.width() - 0.5 + obs.window.x,
-                             headsTogether(obs) ? obs.person.y - 0.5 : obs.person.y + obs.person.height - 0.5);
+  const Cut cut(obs);
+  const cv::Point2d observed(cut.left && !cut.right   ? obs.person.x + obs.person.width - 0.5
+                             : cut.right && !cut.left ? obs.person.x - 0.5
+                                                      : (ol.centroid().x + 0.5) * obs.window.width / ol.width() - 0.5 + obs.window.x,
+                             cut.headsTogether() ? obs.person.y - 0.5 : obs.person.y + obs.person.height - 0.5);
 
   Placement p;
   double s = node_height > 0 ? obs_height / node_height : 1.0;
   if (scale_ > 0.0) {
     // tracking: the depth changes slowly, so the scale moves towards the box ratio, not to it;
     // with the box cut it stays (refine() still moves it)
-    s = cutAtBottom(obs) || cutAtTop(obs) ? scale_ : std::clamp(0.5 * scale_ + 0.5 * s, 0.85 * scale_, 1.15 * scale_);
+    s = cut.height() ? scale_ : std::clamp(0.5 * scale_ + 0.5 * s, 0.85 * scale_, 1.15 * scale_);
   }
   const cv::Point2d a = anchor(node, obs, level);
   p.scale = s;
@@ -464,14 +476,14 @@ void TreeFilter::prune(std::vector<Candidate>& candidates, const Observation& ob
 Placement TreeFilter::refine(std::uint32_t node, Placement placement, const Observation& obs,
                              int level, double& distance) const {
   // A small search over the placement: shifts of a working pixel and 2% of scale, then halved.
-  // With the heads together (the feet cut off by the frame) the scale grows or shrinks about
-  // the head, which stays where align() put it: the only end of the body the frame shows.
-  // Otherwise about the canonical frame's origin, the shifts kept, as it has been tuned.
+  // With the person cut by the frame the scale grows or shrinks about the point align() pinned,
+  // which stays: the end of the body the frame shows. Otherwise about the canonical frame's
+  // origin, the shifts kept, as it has been tuned.
   double step_xy = 1.0, step_s = 0.02;
-  const cv::Point2d head = headsTogether(obs) ? anchor(node, obs, level) : cv::Point2d();
+  const cv::Point2d pinned = Cut(obs).any() ? anchor(node, obs, level) : cv::Point2d();
   const auto rescaled = [&](const Placement& p, double f) {
     const double s = p.scale * f;
-    return Placement{s, p.dx + (p.scale - s) * head.x, p.dy + (p.scale - s) * head.y};
+    return Placement{s, p.dx + (p.scale - s) * pinned.x, p.dy + (p.scale - s) * pinned.y};
   };
   distance = evaluate(node, placement, obs, level);
   for (int round = 0; round < 3; ++round) {

@@ -157,10 +157,12 @@ class TreeFilter {
                       const float* window_center);
   // Where a node's silhouette goes on the observed person's, at a level: its centroid's x on
   // the person's, its feet on the box's bottom — its head on the box's top when the frame cuts
-  // the feet off — at the tracked scale moved towards the box's height ratio.
+  // the feet off, its seen side on the box's when the frame cuts the other — at the tracked
+  // scale moved towards the box's height ratio.
   Placement align(std::uint32_t node, const Observation& obs, int level) const;
-  // The node's point that align() pins, in canonical working pixels: its centroid's x and its
-  // box's bottom, or top with the heads together; refine() scales about the top.
+  // The node's point that align() pins, in canonical working pixels: its centroid's x or its
+  // box's seen side, and its box's bottom or, with the feet cut off, top; refine() scales about
+  // it when the frame cuts the person.
   cv::Point2d anchor(std::uint32_t node, const Observation& obs, int level) const;
   double evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
                   int level) const;

@@ -271,16 +271,25 @@ START_TEST(test_redetection_not_taken_leaves_the_track_alone) {
 }
 END_TEST
 
+namespace {
+
+// A person standing (131_01 at 0.5 s) at the tree's canonical placement.
+Pose standingPose() {
+  Pose pose = samplePose(loadMotion(bundledMotionPath("131_01"), fixture().body.skeleton), 0.5);
+  pose.root.x = pose.root.z = 0;
+  return pose;
+}
+
+}  // namespace
+
 // A person coming towards the camera until the frame cuts the feet off: the depth and the 2D
 // joints are followed through the cut frames, the head kept where it is (align's heads together,
 // the unseen part of the window free).
 START_TEST(test_follows_a_person_the_frame_cuts) {
   Fixture& f = fixture();
   Renderer renderer;
-  const Motion clip = loadMotion(bundledMotionPath("131_01"), f.body.skeleton);
   TreeFilter filter(f.tree, f.body.skeleton, FilterOptions());
-  Pose pose = samplePose(clip, 0.5);
-  pose.root.x = pose.root.z = 0;
+  const Pose pose = standingPose();
   int cut = 0;
   double worst_depth = 0.0, sum_error = 0.0;
   for (int k = 0; k <= 45; ++k) {
@@ -308,6 +317,36 @@ START_TEST(test_follows_a_person_the_frame_cuts) {
 }
 END_TEST
 
+// A person stepping sideways out of the picture: followed while the frame's side edge cuts them,
+// down to a third of their width in view (align pins the seen side, not the centroid).
+START_TEST(test_follows_a_person_leaving_by_the_side) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  TreeFilter filter(f.tree, f.body.skeleton, FilterOptions());
+  const Pose pose = standingPose();
+  int cut = 0, full_width = 0;
+  double sum_error = 0.0, worst = 0.0;
+  for (int k = 0; k <= 110; ++k) {
+    const float shift = 20.0f * k;  // 0 to 2.2 m to the side, 3.5 m away
+    const cv::Mat mask = render(pose, renderer, shift);
+    const Observation obs = observeMask(mask);
+    const Estimate e = filter.step(obs);
+    if (k == 0) full_width = obs.person.width;
+    if (obs.person.x + obs.person.width < mask.cols || 3 * obs.person.width < full_width) continue;
+    ++cut;
+    ck_assert(e.has_pose);
+    const double err = meanError(e.joints_working, project(pose, shift));
+    sum_error += err;
+    worst = std::max(worst, err);
+  }
+  // Measured: 2.4 px, at worst 3.7; with the centroids put together, 12.8 px already with 72 %
+  // of the width in view, 27 px at 40 %.
+  ck_assert_int_gt(cut, 15);
+  ck_assert_msg(sum_error / cut < 3.5 && worst < 6.0, "mean 2D error %.2f px, worst %.2f, over %d cut frames",
+                sum_error / cut, worst, cut);
+}
+END_TEST
+
 static Suite* tree_filter_suite(void) {
   Suite* s = suite_create("tree_filter");
   TCase* tc = tcase_create("filter");
@@ -320,6 +359,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
   tcase_add_test(tc, test_redetection_not_taken_leaves_the_track_alone);
   tcase_add_test(tc, test_follows_a_person_the_frame_cuts);
+  tcase_add_test(tc, test_follows_a_person_leaving_by_the_side);
   suite_add_tcase(s, tc);
   return s;
 }
