@@ -40,7 +40,8 @@ bool FilterOptions::Check() const {
          max_survivors >= 1 && max_particles >= 1 && max_particles <= 64 && max_prior_candidates >= 1 &&
          lost_distance > 0.0 && lost_frames >= 1 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
          redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0 &&
-         redetect_depth >= 0.0 && redetect_depth_ratio > 0.0;
+         redetect_depth >= 0.0 && redetect_depth_ratio > 0.0 && redetect_turn_ahead >= redetect_turn &&
+         redetect_turning >= 0.0;
 }
 
 TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
@@ -167,8 +168,13 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
   const bool moves_in_depth =
       found.has_pose && std::fabs(std::log(found.placement.scale / tracked.placement.scale)) > options_.redetect_depth;
   const double ratio = moves_in_depth ? options_.redetect_depth_ratio : options_.redetect_ratio;
+  // A track turning lags the person (the tree holds each configuration at headings ~40° apart);
+  // a detection further round the way it turns may be taken, one the other way (where the
+  // depth-flipped twin goes) no further than redetect_turn.
+  const bool ahead = std::fabs(before.turn) >= options_.redetect_turning &&
+                     headingChange(found_heading, center) * before.turn > 0.0;
   if (!found.has_pose || found.distance >= ratio * tracked.distance ||
-      turned(found_heading, center) > options_.redetect_turn) {
+      turned(found_heading, center) > (ahead ? options_.redetect_turn_ahead : options_.redetect_turn)) {
     restoreTrack(after);
     tracked.evaluated += found.evaluated;
     return tracked;

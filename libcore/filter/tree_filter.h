@@ -61,6 +61,11 @@ struct FilterOptions {
   double redetect_window = 0.785;  ///< 45°
   double redetect_ratio = 0.85;
   double redetect_turn = 0.524;    ///< 30°: never the depth-flipped twin, which fits as well
+  /// ... or within `redetect_turn_ahead` when it is further round the way the track turns (at
+  /// `redetect_turning` rad a frame or more): a turning track lags the person, and the twin
+  /// goes round the other way.
+  double redetect_turn_ahead = 1.047;  ///< 60°
+  double redetect_turning = 0.02;      ///< 1.1° a frame
   /// ... and below `redetect_depth_ratio` of it when it puts the person nearer or further than
   /// the track by more than `redetect_depth` (the log of the ratio of their scales; 0.1: 10 %).
   /// Without it a crouch the track lags behind is taken for a standing body further away (its
