@@ -61,16 +61,17 @@ struct FilterOptions {
   double redetect_window = 0.785;  ///< 45°
   double redetect_ratio = 0.85;
   double redetect_turn = 0.524;    ///< 30°: never the depth-flipped twin, which fits as well
-  /// ... or within `redetect_turn_ahead` when it is further round the way the track turns (at
-  /// `redetect_turning` rad a frame or more): a turning track lags the person, and the twin
-  /// goes round the other way.
+  /// A detection further round the way the track turns (at `redetect_turning` rad a frame or
+  /// more) may face up to `redetect_turn_ahead` from the track's heading instead of
+  /// `redetect_turn`: a turning track lags the person, and the twin goes round the other way.
   double redetect_turn_ahead = 1.047;  ///< 60°
   double redetect_turning = 0.02;      ///< 1.1° a frame
-  /// ... and below `redetect_depth_ratio` of it when it puts the person nearer or further than
-  /// the track by more than `redetect_depth` (the log of the ratio of their scales; 0.1: 10 %).
-  /// Without it a crouch the track lags behind is taken for a standing body further away (its
-  /// box is as short), and the track stays there; a far pose at a better depth (the track's
-  /// arms up where they are spread, its scale 15 % off) still fits twice as well.
+  /// A detection that puts the person nearer or further than the track by more than
+  /// `redetect_depth` (the log of the ratio of their scales; 0.1: 10 %) is taken over only below
+  /// `redetect_depth_ratio` of the track's distance instead of `redetect_ratio`. Without it a
+  /// crouch the track lags behind is taken for a standing body further away (its box is as
+  /// short), and the track stays there; a far pose at a better depth (the track's arms up where
+  /// they are spread, its scale 15 % off) still fits twice as well.
   double redetect_depth = 0.1;
   double redetect_depth_ratio = 0.5;
   /// Detection (no prior): how far (radians, a Gaussian's σ) the person's heading is expected
@@ -163,7 +164,7 @@ class TreeFilter {
   // Where a node's silhouette goes on the observed person's, at a level: its centroid's x on
   // the person's, its feet on the box's bottom — its head on the box's top when the frame cuts
   // the feet off, its seen side on the box's when the frame cuts the other — at the tracked
-  // scale moved towards the box's height ratio.
+  // scale moved towards the box's height ratio (kept when the frame cuts the top or bottom).
   Placement align(std::uint32_t node, const Observation& obs, int level) const;
   // The node's point that align() pins, in canonical working pixels: its centroid's x or its
   // box's seen side, and its box's bottom or, with the feet cut off, top; refine() scales about
