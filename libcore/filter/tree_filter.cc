@@ -38,7 +38,7 @@ bool FilterOptions::Check() const {
          prior_floor < 1.0 && part_floor > 0.0 && part_floor < 1.0 &&
          occlusion_factor >= 1.0 && frame_rate > 0.0 &&
          max_survivors >= 1 && max_particles >= 1 && max_particles <= 64 && max_prior_candidates >= 1 &&
-         lost_distance > 0.0 && lost_frames >= 1 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
+         lost_distance > 0.0 && lost_frames >= 1 && min_seen >= 0.0 && min_seen <= 1.0 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
          redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0 &&
          redetect_depth >= 0.0 && redetect_depth_ratio > 0.0 && redetect_turn_ahead >= redetect_turn &&
          redetect_turning >= 0.0;
@@ -199,6 +199,16 @@ cv::Point2d TreeFilter::anchor(std::uint32_t node, const Observation& obs, int l
   const Cut cut(obs);
   const double x = cut.left && !cut.right ? k * b.x1 - 0.5 : cut.right && !cut.left ? k * b.x0 - 0.5 : k * (b.cx + 0.5) - 0.5;
   return {x, cut.headsTogether() ? k * b.y0 - 0.5 : k * b.y1 - 0.5};
+}
+
+double TreeFilter::seenFraction(std::uint32_t node, const Placement& placement, const Observation& obs,
+                                int level) const {
+  // The observed silhouette's area against the placed node's, both in working pixels.
+  const ObservedLevel& ol = obs.levels[level];
+  const double observed = ol.area() * (obs.window.width / ol.width()) * (obs.window.height / ol.height());
+  const double k = static_cast<double>(canonical_.width) / tree_.level(level).width;
+  const double model = boxes_[node].area * k * k * placement.scale * placement.scale;
+  return model > 0.0 ? observed / model : 0.0;
 }
 
 Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int level) const {
@@ -534,6 +544,13 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
   std::array<bool, kNumBodyParts> hidden{};
   if (hidden_parts && options_.dynamics == Dynamics::kDm2) hidden = *hidden_parts;
   const bool had_prior = !particles_.empty();
+  const Cut cut(obs);
+  if (!had_prior && !window_center && (cut.left || cut.right)) {
+    // A person the frame cuts at a side is not detected afresh: a part of a body fits a whole
+    // body far smaller. Once tracked, a track follows them out (align pins the seen side).
+    estimate.state = had_pose_ ? TrackState::kLost : TrackState::kInitialising;
+    return estimate;
+  }
   {
     // eq. 8's σ (eq. 9's for DM2's hidden parts) for one frame, widened by the tree's spacing
     const std::array<double, kNumBodyParts> sigma = frameSigmas(
@@ -630,11 +647,15 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
 
   const bool fits = best.distance <= options_.lost_distance;
   bad_frames_ = fits ? 0 : bad_frames_ + 1;
-  if (bad_frames_ >= options_.lost_frames) {
-    // Nothing in the tree fits: report lost and detect afresh next frame.
+  // Too little of the body in view (a person almost out of the picture: the silhouette much
+  // smaller than the pose's at its scale): what the frame does not show fits any pose, so none
+  // is given, as for an empty frame.
+  const bool in_view = seenFraction(best.node, best.placement, obs, finest) >= options_.min_seen;
+  if (bad_frames_ >= options_.lost_frames || !in_view) {
+    // Nothing in the tree fits, or nothing can be told: report lost and detect afresh next frame.
     particles_.clear();
     scale_ = 0.0;
-    estimate.state = TrackState::kLost;
+    estimate.state = in_view || had_pose_ ? TrackState::kLost : TrackState::kInitialising;
     estimate.distance = best.distance;
     estimate.evaluated = evaluated;
     return estimate;

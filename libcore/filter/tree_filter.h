@@ -50,6 +50,10 @@ struct FilterOptions {
   /// fits: after `lost_frames` such frames the state is lost.
   double lost_distance = 0.08;
   int lost_frames = 3;
+  /// When the observed silhouette is less than this share of the estimate's, at its scale — a
+  /// person almost out of the picture — no pose is given (lost): what is out of view fits any
+  /// pose.
+  double min_seen = 0.3;
   /// Every this many tracked frames a detection restricted to the top-level poses within
   /// `redetect_window` (radians) of the track's heading runs beside the track, and the track
   /// takes it over when its distance is below `redetect_ratio` of the track's and its heading
@@ -170,6 +174,9 @@ class TreeFilter {
   // box's seen side, and its box's bottom or, with the feet cut off, top; refine() scales about
   // it when the frame cuts the person.
   cv::Point2d anchor(std::uint32_t node, const Observation& obs, int level) const;
+  // The observed silhouette's area over a placed node's (a node of `level`): about 1 for a
+  // person in full view, the share in view for one the frame cuts.
+  double seenFraction(std::uint32_t node, const Placement& placement, const Observation& obs, int level) const;
   double evaluate(std::uint32_t node, const Placement& placement, const Observation& obs,
                   int level) const;
   // The prior of a node standing for its members' poses, or (node kNoTreeNode) of one pose.

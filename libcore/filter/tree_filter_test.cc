@@ -318,13 +318,14 @@ START_TEST(test_follows_a_person_the_frame_cuts) {
 END_TEST
 
 // A person stepping sideways out of the picture: followed while the frame's side edge cuts them,
-// down to a third of their width in view (align pins the seen side, not the centroid).
+// down to 40 % of their width in view (align pins the seen side, not the centroid); with a fifth
+// or less in view, no pose.
 START_TEST(test_follows_a_person_leaving_by_the_side) {
   Fixture& f = fixture();
   Renderer renderer;
   TreeFilter filter(f.tree, f.body.skeleton, FilterOptions());
   const Pose pose = standingPose();
-  int cut = 0, full_width = 0;
+  int cut = 0, full_width = 0, sliver = 0;
   double sum_error = 0.0, worst = 0.0;
   for (int k = 0; k <= 110; ++k) {
     const float shift = 20.0f * k;  // 0 to 2.2 m to the side, 3.5 m away
@@ -332,7 +333,15 @@ START_TEST(test_follows_a_person_leaving_by_the_side) {
     const Observation obs = observeMask(mask);
     const Estimate e = filter.step(obs);
     if (k == 0) full_width = obs.person.width;
-    if (obs.person.x + obs.person.width < mask.cols || 3 * obs.person.width < full_width) continue;
+    if (obs.person.x + obs.person.width < mask.cols) continue;
+    if (5 * obs.person.width < full_width) {
+      // a sliver in view: the rest fits any pose, so none is given (the track is lost when the
+      // silhouette is under min_seen of the pose's, and no detection starts at a side edge)
+      ++sliver;
+      ck_assert_msg(!e.has_pose, "a pose from %d px of the person's %d", obs.person.width, full_width);
+      continue;
+    }
+    if (5 * obs.person.width < 2 * full_width) continue;
     ++cut;
     ck_assert(e.has_pose);
     const double err = meanError(e.joints_working, project(pose, shift));
@@ -341,7 +350,8 @@ START_TEST(test_follows_a_person_leaving_by_the_side) {
   }
   // Measured: 2.4 px, at worst 3.7; with the centroids put together, 12.8 px already with 72 %
   // of the width in view, 27 px at 40 %.
-  ck_assert_int_gt(cut, 15);
+  ck_assert_int_gt(cut, 12);
+  ck_assert_int_gt(sliver, 4);
   ck_assert_msg(sum_error / cut < 3.5 && worst < 6.0, "mean 2D error %.2f px, worst %.2f, over %d cut frames",
                 sum_error / cut, worst, cut);
 }
