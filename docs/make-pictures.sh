@@ -47,6 +47,19 @@ gst-launch-1.0 -q compositor name=c background=white sink_1::xpos=244 sink_2::xp
   filesrc location="$tmp/crop-0.png" ! pngdec ! videoconvert ! c. \
   filesrc location="$tmp/crop-12.png" ! pngdec ! videoconvert ! c.
 
+# treefilter with a person the frame cuts: the held-out walk 12_03 coming towards the camera
+# from 6 m, its frames 105, 120 and 135 (the feet out of the picture from about 2.9 m), with the
+# estimate drawn over them.
+gst-launch-1.0 -q mocapsrc motion=models/motions/cmu/12_03.bvh lead-in=1.5 noise=3 jitter=10 \
+  seed=7 background=scene camera-distance=6000 ! video/x-raw,width=320,height=240,framerate=30/1 ! \
+  bgsubtract learn-frames=30 ! silpyramid ! treefilter ! poseoverlay ! videoconvert ! pngenc ! \
+  multifilesink location="$tmp/walk-%03d.png"
+gst-launch-1.0 -q compositor name=w background=white sink_1::xpos=324 sink_2::xpos=648 ! \
+  video/x-raw,width=968,height=240 ! videoconvert ! pngenc ! filesink location="$img/treefilter-cut.png" \
+  filesrc location="$tmp/walk-150.png" ! pngdec ! videoconvert ! w. \
+  filesrc location="$tmp/walk-165.png" ! pngdec ! videoconvert ! w. \
+  filesrc location="$tmp/walk-180.png" ! pngdec ! videoconvert ! w.
+
 ./pipelines/foundation-demo.sh "$tmp/demo" >/dev/null
 cp "$tmp/demo/foundation-004.png" "$img/foundation-demo.png"
 echo "pictures written to $img"
