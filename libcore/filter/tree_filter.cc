@@ -648,9 +648,11 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
   const bool fits = best.distance <= options_.lost_distance;
   bad_frames_ = fits ? 0 : bad_frames_ + 1;
   // Too little of the body in view (a person almost out of the picture: the silhouette much
-  // smaller than the pose's at its scale): what the frame does not show fits any pose, so none
-  // is given, as for an empty frame.
-  const bool in_view = seenFraction(best.node, best.placement, obs, finest) >= options_.min_seen;
+  // smaller than the pose's at its scale), or a person cut at the top and the bottom (closer
+  // than the frame's height holds: neither end pins them): what the frame does not show fits
+  // any pose, so none is given, as for an empty frame.
+  const bool in_view = seenFraction(best.node, best.placement, obs, finest) >= options_.min_seen &&
+                       !(cut.top && cut.bottom);
   if (bad_frames_ >= options_.lost_frames || !in_view) {
     // Nothing in the tree fits, or nothing can be told: report lost and detect afresh next frame.
     particles_.clear();

@@ -284,7 +284,7 @@ Pose standingPose() {
 
 // A person coming towards the camera until the frame cuts the feet off: the depth and the 2D
 // joints are followed through the cut frames, the head kept where it is (align's heads together,
-// the unseen part of the window free).
+// the unseen part of the window free); closer still, cut at the top too, no pose.
 START_TEST(test_follows_a_person_the_frame_cuts) {
   Fixture& f = fixture();
   Renderer renderer;
@@ -314,6 +314,16 @@ START_TEST(test_follows_a_person_the_frame_cuts) {
   ck_assert_int_gt(cut, 10);
   ck_assert_msg(worst_depth < 0.04, "depth off by %.1f %% in a cut frame", 100 * worst_depth);
   ck_assert_msg(sum_error / cut < 1.4, "mean 2D error %.2f px over the cut frames", sum_error / cut);
+  // On, closer than the frame's height holds (cut at the top too): no pose.
+  int both = 0;
+  for (float closer = 1150.0f; closer <= 2700.0f; closer += 50.0f) {
+    const Observation obs = observeMask(render(pose, renderer, 0.0f, closer));
+    const Estimate e = filter.step(obs);
+    if (obs.person.y > 0) continue;
+    ++both;
+    ck_assert_msg(!e.has_pose, "a pose for a person cut at the top and the bottom (%.0f mm closer)", closer);
+  }
+  ck_assert_int_gt(both, 3);
 }
 END_TEST
 

@@ -8,6 +8,9 @@
  *       err2d-px, mpjpe-mm, pck per clip. With --seeds N, each clip again with N − 1 more
  *       seeds of mocapsrc (its noise and clothing jitter): the spread of each clip's error,
  *       which tells a change that helps from one that moves a chaotic track by chance.
+ *   bench-tracking edges [--tree FILE]
+ *       The person at the frame's edges: a walk towards the camera until the frame cuts the
+ *       feet off (and, from 5 m, more), a sidestep out of the picture: frames posed, err2d-px.
  *   bench-tracking speed [--tree FILE] [--sizes 5000,20000] [--frames N]
  *       treefilter ms/frame (median, p95) with trees of several sizes, pinned to one core;
  *       and the whole chain bgsubtract ! silpyramid ! treefilter at 640x480.
@@ -291,6 +294,38 @@ accuracy (const std::vector<std::string> &clips, const std::string & tree, int s
       "jitter 10 mm; nwxor + dm2", table) ? 0 : 1;
 }
 
+/* The person at the frame's edges: clips in which the frame cuts the person off, at the bottom
+ * (coming close to the camera) or at a side (stepping out of the picture). */
+int
+edges (const std::string & tree)
+{
+  struct Case {
+    const char *name, *motion, *camera;
+  };
+  const Case cases[] = {
+    {"walk towards it, from 6 m", "motions/cmu/12_03.bvh", "camera-distance=6000"},
+    {"walk towards it, from 5 m", "motions/cmu/12_03.bvh", "camera-distance=5000"},
+    {"sidestep, 1.5 m aside", "motions/moves/sidestep-left.bvh", "camera-lateral=1500"},
+    {"sidestep, 1.8 m aside", "motions/moves/sidestep-left.bvh", "camera-lateral=1800"},
+  };
+  std::printf ("The person at the frame's edges (mocapsrc noise 3, jitter 10 mm, seed 7; nwxor + dm2)\n");
+  std::printf ("%-26s %7s %7s %10s %10s %9s\n", "case", "frames", "posed", "err2d px", "mpjpe mm",
+      "verdict");
+  for (const Case & c : cases) {
+    const std::string source = "mocapsrc motion=\"" + data (c.motion) + "\" lead-in=1.5 noise=3 "
+        "jitter=10 seed=7 background=scene " + c.camera;
+    const Eval e = run_eval (tracking_pipeline (source, "nwxor", "dm2", tree));
+    if (!e.ok) {
+      std::fprintf (stderr, "%s: %s\n", c.name, e.error.c_str ());
+      return 1;
+    }
+    std::printf ("%-26s %7u %7u %10.2f %10.1f %9s\n", c.name, e.frames, e.estimated, e.err2d,
+        e.mpjpe, e.verdict.c_str ());
+    std::fflush (stdout);
+  }
+  return 0;
+}
+
 struct Timing {
   std::vector<double> ms;
   std::chrono::steady_clock::time_point start;
@@ -517,7 +552,7 @@ main (int argc, char **argv)
   data_dir = env ? env : MOCAP_SOURCE_DATA_DIR;
   g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */
   if (argc < 2) {
-    std::fprintf (stderr, "usage: %s figure4|accuracy|speed [--tree FILE] [--csv DIR] "
+    std::fprintf (stderr, "usage: %s figure4|accuracy|edges|speed [--tree FILE] [--csv DIR] "
         "[--treefilter \"PROP=VALUE ...\"] [--bgsubtract \"PROP=VALUE ...\"] [--only CONFIG] [--verbose] "
         "[--seeds N]\n", argv[0]);
     return 2;
@@ -569,6 +604,8 @@ main (int argc, char **argv)
   if (mode == "accuracy")
     return accuracy (clips.empty ()? std::vector<std::string> {"01_01", "cmuGolf", "12_03",
         "13_42"} : clips, tree, seeds);
+  if (mode == "edges")
+    return edges (tree);
   if (mode == "speed") {
     if (frames <= 40) {
       std::fprintf (stderr, "--frames must be more than the 40 frames not timed\n");
