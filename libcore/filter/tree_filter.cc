@@ -140,7 +140,9 @@ struct Cut {
       : top(obs.person.y <= 0), bottom(obs.person.y + obs.person.height >= obs.working.height),
         left(obs.person.x <= 0), right(obs.person.x + obs.person.width >= obs.working.width) {}
   bool any() const { return top || bottom || left || right; }
-  bool headsTogether() const { return bottom && !top; }
+  bool headsTogether() const { return bottom && !top; }  // else the feet together
+  bool rightSidesTogether() const { return left && !right; }
+  bool leftSidesTogether() const { return right && !left; }  // neither: the centroids together
   bool height() const { return top || bottom; }
 };
 
@@ -197,7 +199,9 @@ cv::Point2d TreeFilter::anchor(std::uint32_t node, const Observation& obs, int l
   const double k = static_cast<double>(canonical_.width) / tree_.level(level).width;
   const NodeBox& b = boxes_[node];
   const Cut cut(obs);
-  const double x = cut.left && !cut.right ? k * b.x1 - 0.5 : cut.right && !cut.left ? k * b.x0 - 0.5 : k * (b.cx + 0.5) - 0.5;
+  const double x = cut.rightSidesTogether() ? k * b.x1 - 0.5
+                   : cut.leftSidesTogether()  ? k * b.x0 - 0.5
+                                              : k * (b.cx + 0.5) - 0.5;
   return {x, cut.headsTogether() ? k * b.y0 - 0.5 : k * b.y1 - 0.5};
 }
 
@@ -220,9 +224,9 @@ Placement TreeFilter::align(std::uint32_t node, const Observation& obs, int leve
   const ObservedLevel& ol = obs.levels[level];
   const double obs_height = obs.person.height;
   const Cut cut(obs);
-  const cv::Point2d observed(cut.left && !cut.right   ? obs.person.x + obs.person.width - 0.5
-                             : cut.right && !cut.left ? obs.person.x - 0.5
-                                                      : (ol.centroid().x + 0.5) * obs.window.width / ol.width() - 0.5 + obs.window.x,
+  const cv::Point2d observed(cut.rightSidesTogether() ? obs.person.x + obs.person.width - 0.5
+                             : cut.leftSidesTogether() ? obs.person.x - 0.5
+                                                       : (ol.centroid().x + 0.5) * obs.window.width / ol.width() - 0.5 + obs.window.x,
                              cut.headsTogether() ? obs.person.y - 0.5 : obs.person.y + obs.person.height - 0.5);
 
   Placement p;

@@ -305,9 +305,7 @@ START_TEST(test_follows_a_person_the_frame_cuts) {
     const JointTransforms t = forwardKinematics(f.body.skeleton, pose);
     const double depth = camera.toCamera(t.positions[0]).z;
     worst_depth = std::max(worst_depth, std::fabs(e.root_camera.z / depth - 1.0));
-    std::array<glm::vec2, kNumJoints> est;
-    for (int j = 0; j < kNumJoints; ++j) est[j] = e.joints_working[j];
-    sum_error += meanError(est, project(pose, 0.0f, closer));
+    sum_error += meanError(e.joints_working, project(pose, 0.0f, closer));
   }
   // Measured: 1.5 % and 1.0 px; with the box's bottom taken for the feet 9.5 % and 2.7 px, with
   // the unseen part of the window charged as background 6.3 % and 1.7 px.

@@ -215,6 +215,15 @@ figure4 (const std::string & clip, const std::string & tree, bool verbose,
   return save_csv ("figure4", what, table) ? 0 : 1;
 }
 
+/* mocapsrc as the held-out clips have it: over the bundled street, noise 3, jitter 10 mm;
+ * `camera` more properties (where the camera is). */
+std::string
+held_out_source (const std::string & motion_path, int seed, const std::string & camera)
+{
+  return "mocapsrc motion=\"" + motion_path + "\" lead-in=1.5 noise=3 jitter=10 seed=" +
+      std::to_string (seed) + " background=scene" + (camera.empty () ? "" : " " + camera);
+}
+
 /* The held-out pipeline of one clip with one seed of mocapsrc's noise and jitter. */
 Eval
 run_held_out (const std::string & clip, int seed, const std::string & tree)
@@ -223,10 +232,8 @@ run_held_out (const std::string & clip, int seed, const std::string & tree)
   /* 01_01 (hops) and 12_03 (a walk) travel 3.5 m towards the camera: started 6 m away,
    * the person stays whole in view (from the default 4 m they walk out of the picture) */
   const bool travels = clip == "01_01" || clip == "12_03";
-  const std::string source = "mocapsrc motion=\"" + path + "\" lead-in=1.5 noise=3 jitter=10 "
-      "seed=" + std::to_string (seed) + " background=scene" +
-      std::string (travels ? " camera-distance=6000" : "");
-  return run_eval (tracking_pipeline (source, "nwxor", "dm2", tree));
+  return run_eval (tracking_pipeline (held_out_source (path, seed,
+              travels ? "camera-distance=6000" : ""), "nwxor", "dm2", tree));
 }
 
 constexpr int kHeldOutSeed = 7;
@@ -312,9 +319,8 @@ edges (const std::string & tree)
   std::printf ("%-26s %7s %7s %10s %10s %9s\n", "case", "frames", "posed", "err2d px", "mpjpe mm",
       "verdict");
   for (const Case & c : cases) {
-    const std::string source = "mocapsrc motion=\"" + data (c.motion) + "\" lead-in=1.5 noise=3 "
-        "jitter=10 seed=7 background=scene " + c.camera;
-    const Eval e = run_eval (tracking_pipeline (source, "nwxor", "dm2", tree));
+    const Eval e = run_eval (tracking_pipeline (held_out_source (data (c.motion), kHeldOutSeed,
+                c.camera), "nwxor", "dm2", tree));
     if (!e.ok) {
       std::fprintf (stderr, "%s: %s\n", c.name, e.error.c_str ());
       return 1;
