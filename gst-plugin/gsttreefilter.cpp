@@ -25,6 +25,11 @@
  *
  * A frame with nobody in it gets state `lost` and no pose; so does one no pose of the tree fits.
  *
+ * With #GstTreeFilter:fit-limbs the estimate goes beyond the tree's poses: its arms and legs are
+ * swung, bone by bone, until the body mesh's silhouette fits the observed one better than the
+ * swing costs (a Gaussian prior around the tree's pose). Closer joints for a few milliseconds a
+ * frame (docs/benchmarks.md); the tracking itself is unchanged.
+ *
  * #GstTreeFilter:body `auto` chooses the body model: every body that has a tree where
  * `mocap-tree build` puts it (`mocap-tree path --body NAME`) is tracked in parallel for the
  * first second of frames with a person, the one whose estimates fit the silhouettes best (the
@@ -98,6 +103,7 @@ enum {
   PROP_OCCLUSION_SHARE,
   PROP_PRIOR_FLOOR,
   PROP_POST_MESSAGES,
+  PROP_FIT_LIMBS,
 };
 
 struct Settings {
@@ -109,6 +115,7 @@ struct Settings {
   double occlusion_share = DEFAULT_OCCLUSION_SHARE;
   double prior_floor = kFilterDefaults.prior_floor;
   gboolean post_messages = DEFAULT_POST_MESSAGES;
+  gboolean fit_limbs = kFilterDefaults.fit_limbs;
 };
 
 /* The tracking of one tree: with body=auto one per available body until the first second of
@@ -244,6 +251,9 @@ gst_tree_filter_set_property (GObject * object, guint prop_id, const GValue * va
     case PROP_POST_MESSAGES:
       s.post_messages = g_value_get_boolean (value);
       break;
+    case PROP_FIT_LIMBS:
+      s.fit_limbs = g_value_get_boolean (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -282,6 +292,9 @@ gst_tree_filter_get_property (GObject * object, guint prop_id, GValue * value,
     case PROP_POST_MESSAGES:
       g_value_set_boolean (value, s.post_messages);
       break;
+    case PROP_FIT_LIMBS:
+      g_value_set_boolean (value, s.fit_limbs);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -297,6 +310,7 @@ filter_options (const Settings & s, const GstVideoInfo * info)
       mocap::Dynamics::kDm2;
   o.occlusion_factor = s.occlusion_factor;
   o.prior_floor = s.prior_floor;
+  o.fit_limbs = s.fit_limbs;
   if (info && GST_VIDEO_INFO_FPS_N (info) > 0 && GST_VIDEO_INFO_FPS_D (info) > 0)
     o.frame_rate = (double) GST_VIDEO_INFO_FPS_N (info) / GST_VIDEO_INFO_FPS_D (info);
   return o;
@@ -368,6 +382,7 @@ gst_tree_filter_start (GstBaseTransform * trans)
       mocap::BodyModel body = mocap::loadBodyModel (track->tree.body ());
       track->filter = std::make_unique<mocap::TreeFilter> (track->tree, body.skeleton,
           filter_options (settings, NULL));
+      track->filter->setBody (body);
       track->occlusion = std::make_unique<mocap::OcclusionTest> (std::move (body),
           track->tree.camera ());
     }
@@ -725,6 +740,11 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
       g_param_spec_boolean ("post-messages", "Post messages",
           "Post every frame's pose as a \"pose\" element message", DEFAULT_POST_MESSAGES,
           playing));
+  g_object_class_install_property (gobject_class, PROP_FIT_LIMBS,
+      g_param_spec_boolean ("fit-limbs", "Fit limbs",
+          "Fit the estimate's arms and legs to the silhouette beyond the tree's poses: closer "
+          "joints for a few ms a frame more (docs/elements/treefilter.md)",
+          kFilterDefaults.fit_limbs, playing));
 
   gst_element_class_set_static_metadata (element_class,
       "Tree-based pose filter", "Filter/Analyzer/Video",

@@ -344,19 +344,31 @@ std::vector<std::string> bodySizeNames() {
 
 BodyModel loadBodyModel(const std::string& name) { return BodyModelLoader().load(name); }
 
+namespace {
+
+glm::vec3 skinVertex(const BodyModel& body, const std::array<glm::mat4, kNumJoints>& skinning, size_t i) {
+  const glm::vec4 rest(body.vertices[i], 1.0f);
+  const auto& joints = body.skin_joints[i];
+  const glm::vec4& w = body.skin_weights[i];
+  glm::vec4 out = w[0] * (skinning[joints[0]] * rest);
+  // Weights are sorted heaviest first, so the first zero ends the vertex.
+  for (int k = 1; k < 4 && w[k] > 0.0f; ++k) out += w[k] * (skinning[joints[k]] * rest);
+  return glm::vec3(out);
+}
+
+}  // namespace
+
 void skinVertices(const BodyModel& body, const std::array<glm::mat4, kNumJoints>& skinning,
                   std::vector<glm::vec3>& vertices) {
   const size_t n = body.vertices.size();
   vertices.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const glm::vec4 rest(body.vertices[i], 1.0f);
-    const auto& joints = body.skin_joints[i];
-    const glm::vec4& w = body.skin_weights[i];
-    glm::vec4 out = w[0] * (skinning[joints[0]] * rest);
-    // Weights are sorted heaviest first, so the first zero ends the vertex.
-    for (int k = 1; k < 4 && w[k] > 0.0f; ++k) out += w[k] * (skinning[joints[k]] * rest);
-    vertices[i] = glm::vec3(out);
-  }
+  for (size_t i = 0; i < n; ++i) vertices[i] = skinVertex(body, skinning, i);
+}
+
+void skinVertices(const BodyModel& body, const std::array<glm::mat4, kNumJoints>& skinning,
+                  const std::vector<std::uint32_t>& which, std::vector<glm::vec3>& vertices) {
+  vertices.resize(body.vertices.size());
+  for (std::uint32_t i : which) vertices[i] = skinVertex(body, skinning, i);
 }
 
 void vertexNormals(const std::vector<glm::vec3>& vertices,

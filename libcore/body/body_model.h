@@ -98,6 +98,10 @@ void poseBody(const BodyModel& body, const Pose& pose, PosedBody& out);
 /// @brief Linear blend skinning with given skinning matrices (world_from_rest per joint).
 void skinVertices(const BodyModel& body, const std::array<glm::mat4, kNumJoints>& skinning,
                   std::vector<glm::vec3>& vertices);
+/// @brief The same for the vertices of `which` only; the others of `vertices` (sized to the
+/// body's) keep their values.
+void skinVertices(const BodyModel& body, const std::array<glm::mat4, kNumJoints>& skinning,
+                  const std::vector<std::uint32_t>& which, std::vector<glm::vec3>& vertices);
 
 /// @brief Area-weighted vertex normals of a triangle mesh (outward for counter-clockwise
 /// triangles); a vertex with no area gets (0, 1, 0).

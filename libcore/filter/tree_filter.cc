@@ -41,7 +41,7 @@ bool FilterOptions::Check() const {
          lost_distance > 0.0 && lost_frames >= 1 && min_seen >= 0.0 && min_seen <= 1.0 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
          redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0 &&
          redetect_depth >= 0.0 && redetect_depth_ratio > 0.0 && redetect_turn_ahead >= redetect_turn &&
-         redetect_turning >= 0.0;
+         redetect_turning >= 0.0 && limb_fit.Check();
 }
 
 TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
@@ -102,6 +102,7 @@ TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const Fil
 void TreeFilter::setOptions(const FilterOptions& options) {
   if (!options.Check()) throw std::invalid_argument("invalid filter options");
   options_ = options;
+  if (limb_fit_) limb_fit_->setOptions(options.limb_fit);
 }
 
 void TreeFilter::reset() {
@@ -148,7 +149,25 @@ struct Cut {
 
 }  // namespace
 
+void TreeFilter::setBody(const BodyModel& body) {
+  body_ = std::make_unique<BodyModel>(body);
+  limb_fit_ = std::make_unique<LimbFit>(*body_, camera_, options_.limb_fit);
+}
+
 Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
+  Estimate e = stepTree(obs, hidden_parts);
+  e.fitted_distance = e.distance;
+  if (!e.has_pose || !options_.fit_limbs || !limb_fit_) return e;
+  LimbFitResult fit;
+  const int level = std::max(0, static_cast<int>(obs.levels.size()) - 1 - options_.limb_fit.coarser);
+  e.pose = limb_fit_->fit(e.pose, e.placement, obs, level, options_.likelihood_sigma, &fit);
+  e.fitted_distance = fit.distance_after;
+  e.evaluated += fit.evaluations;
+  fillJoints(e, obs.working);
+  return e;
+}
+
+Estimate TreeFilter::stepTree(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
   const bool redetect = options_.redetect_interval > 0 && !particles_.empty() &&
                         ++tracked_frames_ % options_.redetect_interval == 0;
   if (!redetect) return filterStep(obs, hidden_parts, nullptr);

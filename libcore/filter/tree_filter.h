@@ -4,13 +4,16 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
 #include "body/pose.h"
+#include "body/body_model.h"
 #include "filter/dynamics.h"
+#include "filter/limb_fit.h"
 #include "filter/observation.h"
 #include "render/camera.h"
 #include "tree/tree.h"
@@ -84,6 +87,12 @@ struct FilterOptions {
   /// camera faces it; once tracked, the dynamics carry any turn (DESIGN.md §1.8, Figure 5a).
   /// 0 disables it.
   double facing_sigma = 1.2;
+  /// Beyond the tree: the estimate's arms and legs fitted to the observed silhouette
+  /// (filter/limb_fit.h), when the filter has the body's mesh (TreeFilter::setBody). The
+  /// particles keep the tree's poses; only the pose given out is fitted. Off by default: it
+  /// costs more than the rest of the frame (docs/benchmarks.md).
+  bool fit_limbs = false;
+  LimbFitOptions limb_fit;
 
   bool Check() const;
 };
@@ -94,9 +103,12 @@ struct Estimate {
   bool has_pose = false;
   std::uint32_t node = kNoTreeNode;  ///< the leaf the pose is taken from
   std::uint32_t member = 0;           ///< which of its members (Tree::memberPose)
-  Pose pose;                          ///< canonical: root at x = z = 0 of the tree's world
+  /// Canonical: root at x = z = 0 of the tree's world. The member's pose, its limbs fitted when
+  /// FilterOptions::fit_limbs (and the filter has the body's mesh).
+  Pose pose;
   Placement placement;                ///< canonical → observed working pixels
   double distance = 0.0;              ///< normalised finest-level distance of that leaf
+  double fitted_distance = 0.0;       ///< the same of the fitted pose (fit_limbs), else `distance`
   double confidence = 0.0;            ///< 0..1
   // In the observed camera: the tree camera's focal length, centred on the working frame:
   glm::vec3 root_camera{0.0f};                        ///< mm
@@ -117,6 +129,9 @@ class TreeFilter {
   void setOptions(const FilterOptions& options);
   /// @brief Forget the posterior: the next frame is a detection over the whole tree.
   void reset();
+  /// @brief The tree body's mesh, for fitting the estimate's limbs (FilterOptions::fit_limbs);
+  /// copied. Without it the estimate is the tree's pose.
+  void setBody(const BodyModel& body);
 
   /// @brief One frame. `hidden_parts` (DM2) are the parts the previous estimate hides — the
   /// caller renders its part-ID image — or null.
@@ -160,6 +175,8 @@ class TreeFilter {
     bool had_pose;
   };
   Track saveTrack() const;
+  // step() but for fitting the limbs.
+  Estimate stepTree(const Observation& observation, const std::array<bool, kNumBodyParts>* hidden_parts);
   void restoreTrack(const Track& track);
   // One frame of the filter: tracking with the particles, or detection without; a detection
   // with `window_center` set looks only at the top-level poses within redetect_window of it.
@@ -217,6 +234,8 @@ class TreeFilter {
   std::array<float, 3> log_floors_{};  // log(1 − part floor), log(part floor), log(prior floor)
   std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
   double last_heading_ = 0.0;
+  std::unique_ptr<BodyModel> body_;     // for the limb fit (setBody)
+  std::unique_ptr<LimbFit> limb_fit_;
   long tracked_frames_ = 0;  // frames tracked, for redetect_interval
   int bad_frames_ = 0;
   bool had_pose_ = false;

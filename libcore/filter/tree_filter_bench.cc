@@ -113,12 +113,13 @@ int run(int argc, char** argv) {
     else if (a == "--seed" && has_value) seed = static_cast<std::uint32_t>(std::atoi(argv[++i]));
     else if (a == "--prior-floor" && has_value) filter_options.prior_floor = std::atof(argv[++i]);
     else if (a == "--part-floor" && has_value) filter_options.part_floor = std::atof(argv[++i]);
+    else if (a == "--fit-limbs") filter_options.fit_limbs = true;
     else {
       const bool help = a == "--help" || a == "-h";
       std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
                    "[--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N] [--seed N] "
-                   "[--trace FILE]\n", argv[0]);
+                   "[--trace FILE] [--fit-limbs]\n", argv[0]);
       return help ? 0 : 2;
     }
   }
@@ -194,6 +195,7 @@ int run(int argc, char** argv) {
             "estimate_x_mm,estimate_z_mm,truth_out_left,truth_out_right,estimate_out_left,estimate_out_right,"
             "truth_forward_left,truth_forward_right,estimate_forward_left,estimate_forward_right\n";
     TreeFilter filter(tree, body.skeleton, filter_options);
+    filter.setBody(body);
     std::array<bool, kNumBodyParts> hidden{};
     error = error_swapped = 0.0;
     checksum = 0;

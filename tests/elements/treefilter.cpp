@@ -189,6 +189,29 @@ GST_START_TEST (test_poseeval_measures_the_tracking)
 }
 GST_END_TEST;
 
+/* poseeval's mean 2D error of treefilter with `properties` on the test source. */
+double
+err2d_with (const std::string & properties)
+{
+  Run r;
+  run (source () + " ! treefilter " + properties + " tree=\"" + tree_path () + "\" ! poseeval", r);
+  fail_unless (r.error == NULL, "%s", r.error_text ().c_str ());
+  const GstStructure *s = r.message ("poseeval");
+  fail_unless (s != NULL, "no poseeval message");
+  gdouble err2d = -1;
+  fail_unless (gst_structure_get_double (s, "err2d-px", &err2d));
+  return err2d;
+}
+
+/* fit-limbs: the same tracking, the joints closer to the truth. */
+GST_START_TEST (test_fit_limbs_brings_the_joints_closer)
+{
+  const double tree = err2d_with ("fit-limbs=false");
+  const double fitted = err2d_with ("fit-limbs=true");
+  fail_unless (fitted < tree - 0.1, "fit-limbs: %.2f px, without %.2f px", fitted, tree);
+}
+GST_END_TEST;
+
 /* post-messages: one "pose" element message a frame, with the state and the joints. */
 GST_START_TEST (test_pose_messages)
 {
@@ -356,6 +379,7 @@ treefilter_suite (void)
   tcase_add_test (tc, test_pose_meta_on_every_frame);
   tcase_add_test (tc, test_poseeval_measures_the_tracking);
   tcase_add_test (tc, test_pose_messages);
+  tcase_add_test (tc, test_fit_limbs_brings_the_joints_closer);
   tcase_add_test (tc, test_bad_input);
   tcase_add_test (tc, test_body_auto_chooses_the_body);
   return s;

@@ -1,0 +1,275 @@
+#include "limb_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <glm/gtc/quaternion.hpp>
+
+namespace mocap {
+
+bool LimbFitOptions::Check() const {
+  return coarser >= 0 && prior_sigma > 0.0 && first_step > 0.0 && first_step < 1.0 && rounds >= 1 &&
+         rounds <= 8 && passes >= 1 && passes <= 8;
+}
+
+namespace {
+
+bool descends(int joint, int ancestor) {
+  for (int j = joint; j >= 0; j = kJointParents[j])
+    if (j == ancestor) return true;
+  return false;
+}
+
+}  // namespace
+
+LimbFit::LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptions& options)
+    : body_(body), camera_(camera), options_(options) {
+  if (!options_.Check()) throw std::invalid_argument("invalid limb fit options");
+  const std::array<std::array<Joint, 4>, 4> chains = {{
+      {Joint::LEFT_ARM, Joint::LEFT_FORE_ARM, Joint::LEFT_FORE_ARM, Joint::LEFT_HAND},
+      {Joint::RIGHT_ARM, Joint::RIGHT_FORE_ARM, Joint::RIGHT_FORE_ARM, Joint::RIGHT_HAND},
+      {Joint::LEFT_UP_LEG, Joint::LEFT_LEG, Joint::LEFT_LEG, Joint::LEFT_FOOT},
+      {Joint::RIGHT_UP_LEG, Joint::RIGHT_LEG, Joint::RIGHT_LEG, Joint::RIGHT_FOOT},
+  }};
+  const std::size_t n = body_.vertices.size();
+  for (std::size_t l = 0; l < limbs_.size(); ++l) {
+    Limb& limb = limbs_[l];
+    limb.upper = index(chains[l][0]);
+    limb.upper_end = index(chains[l][1]);
+    limb.lower = index(chains[l][2]);
+    limb.lower_end = index(chains[l][3]);
+    std::vector<bool> moved(n, false);
+    for (std::size_t v = 0; v < n; ++v)
+      for (int k = 0; k < 4; ++k)
+        if (body_.skin_weights[v][k] > 0.0f && descends(body_.skin_joints[v][k], limb.upper)) moved[v] = true;
+    for (std::size_t v = 0; v < n; ++v)
+      if (moved[v]) limb.vertices.push_back(static_cast<std::uint32_t>(v));
+    for (std::size_t t = 0; t < body_.triangles.size(); ++t) {
+      const auto& tri = body_.triangles[t];
+      (moved[tri[0]] || moved[tri[1]] || moved[tri[2]] ? limb.triangles : limb.others)
+          .push_back(static_cast<std::uint32_t>(t));
+    }
+  }
+  for (std::size_t v = 0; v < n; ++v) all_vertices_.push_back(static_cast<std::uint32_t>(v));
+  for (std::size_t t = 0; t < body_.triangles.size(); ++t) all_triangles_.push_back(static_cast<std::uint32_t>(t));
+  world_.resize(n);
+  pixels_.resize(n);
+}
+
+void LimbFit::setOptions(const LimbFitOptions& options) {
+  if (!options.Check()) throw std::invalid_argument("invalid limb fit options");
+  options_ = options;
+}
+
+void LimbFit::begin(const Placement& placement, const Observation& obs, int level) {
+  if (level < 0 || level >= static_cast<int>(obs.levels.size()))
+    throw std::invalid_argument("LimbFit: no such level");
+  const ObservedLevel& ol = obs.levels[level];
+  frame_.level = &ol;
+  // canonical working pixel → observed working pixel → level pixel (pixel centres)
+  const double kx = ol.width() / obs.window.width, ky = ol.height() / obs.window.height;
+  frame_.ax = kx * placement.scale;
+  frame_.ay = ky * placement.scale;
+  frame_.bx = kx * (placement.dx - obs.window.x) + 0.5 * kx - 0.5;
+  frame_.by = ky * (placement.dy - obs.window.y) + 0.5 * ky - 0.5;
+  // as TreeFilter::evaluate: per level pixel, on the coarsest level's scale
+  frame_.normaliser = static_cast<double>(obs.levels[0].width()) / ol.width() /
+                      (static_cast<double>(ol.width()) * ol.height());
+  const int w = ol.width(), h = ol.height();
+  if (w / 2 != margin_x_ || h / 2 != margin_y_ || grid_w_ != w + 2 * (w / 2)) {
+    margin_x_ = w / 2;
+    margin_y_ = h / 2;
+    grid_w_ = w + 2 * margin_x_;
+    grid_h_ = h + 2 * margin_y_;
+    static_.assign(static_cast<std::size_t>(grid_w_) * grid_h_, 0);
+    stamps_.assign(static_.size(), 0);
+    generation_ = 0;
+    static_y0_ = static_y1_ = 0;
+  }
+}
+
+void LimbFit::skin(const Pose& pose, const std::vector<std::uint32_t>& vertices) {
+  skinVertices(body_, skinningMatrices(body_.skeleton, forwardKinematics(body_.skeleton, pose)), vertices, world_);
+  project(vertices);
+}
+
+void LimbFit::project(const std::vector<std::uint32_t>& vertices) {
+  const glm::mat4 cam = camera_.camFromWorld();
+  const PinholeIntrinsics& k = camera_.intrinsics;
+  for (std::uint32_t i : vertices) {
+    const glm::vec3 c = glm::vec3(cam * glm::vec4(world_[i], 1.0f));
+    const double z = std::max(c.z, 1.0f);
+    const double u = k.fx * c.x / z + k.cx, v = k.fy * c.y / z + k.cy;
+    pixels_[i] = glm::vec2(static_cast<float>(frame_.ax * u + frame_.bx + margin_x_),
+                           static_cast<float>(frame_.ay * v + frame_.by + margin_y_));
+  }
+}
+
+double LimbFit::pixelCost(int x, int y) const {
+  const ObservedLevel& l = *frame_.level;
+  if (x >= 0 && y >= 0 && x < l.width() && y < l.height()) return l.rowSum(y, x, x + 1);
+  // beyond the level: charged only when every edge it lies beyond is in the frame
+  const bool charged = (x >= 0 || l.chargedLeft()) && (x < l.width() || l.chargedRight()) &&
+                       (y >= 0 || l.chargedAbove()) && (y < l.height() || l.chargedBelow());
+  return charged ? l.outsideWeight() : 0.0;
+}
+
+void LimbFit::clearStatic() {
+  if (static_y1_ > static_y0_)
+    std::memset(&static_[static_cast<std::size_t>(static_y0_) * grid_w_], 0,
+                static_cast<std::size_t>(static_y1_ - static_y0_) * grid_w_);
+  static_y0_ = grid_h_;
+  static_y1_ = 0;
+}
+
+double LimbFit::rasterise(const std::vector<std::uint32_t>& triangles, bool into_static) {
+  double sum = 0.0;
+  if (!into_static && ++generation_ == 0) {  // wrapped round: no stamp may look current
+    std::fill(stamps_.begin(), stamps_.end(), 0);
+    generation_ = 1;
+  }
+  const std::uint32_t gen = generation_;
+  const float max_x = static_cast<float>(grid_w_ - 1), max_y = static_cast<float>(grid_h_ - 1);
+  for (std::uint32_t t : triangles) {
+    const auto& tri = body_.triangles[t];
+    glm::vec2 a = pixels_[tri[0]], b = pixels_[tri[1]], c = pixels_[tri[2]];
+    // The mesh is closed and consistently wound: each pixel of its silhouette is covered by a
+    // face turned towards the camera and one turned away, so one winding is enough (half the
+    // triangles; proxy741's small eye and mouth openings are all it misses).
+    if ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x) > 0.0f) continue;
+    if (a.y > b.y) std::swap(a, b);
+    if (b.y > c.y) std::swap(b, c);
+    if (a.y > b.y) std::swap(a, b);
+    if (!(c.y - a.y > 1e-6f)) continue;
+    // the pixel centres inside, row by row (the renderer's rule but for edges through a centre)
+    const int y0 = static_cast<int>(std::ceil(std::max(a.y, 0.0f)));
+    const int y1 = static_cast<int>(std::floor(std::min(c.y, max_y)));
+    if (y1 < y0) continue;
+    const float slope_ac = (c.x - a.x) / (c.y - a.y);
+    const float slope_ab = b.y > a.y ? (b.x - a.x) / (b.y - a.y) : 0.0f;
+    const float slope_bc = c.y > b.y ? (c.x - b.x) / (c.y - b.y) : 0.0f;
+    for (int y = y0; y <= y1; ++y) {
+      const float fy = static_cast<float>(y);
+      const float x_long = a.x + (fy - a.y) * slope_ac;
+      const float x_short = fy < b.y ? a.x + (fy - a.y) * slope_ab : b.x + (fy - b.y) * slope_bc;
+      const float xl = std::max(std::min(x_long, x_short), 0.0f);
+      const float xr = std::min(std::max(x_long, x_short), max_x);
+      const int x0 = static_cast<int>(std::ceil(xl)), x1 = static_cast<int>(std::floor(xr));
+      if (x1 < x0) continue;
+      const std::size_t row = static_cast<std::size_t>(y) * grid_w_;
+      const int ly = y - margin_y_;
+      if (into_static) {
+        static_y0_ = std::min(static_y0_, y);
+        static_y1_ = std::max(static_y1_, y + 1);
+        for (int x = x0; x <= x1; ++x) {
+          std::uint8_t& s = static_[row + x];
+          if (s) continue;
+          s = 1;
+          sum += pixelCost(x - margin_x_, ly);
+        }
+      } else {
+        for (int x = x0; x <= x1; ++x) {
+          if (static_[row + x]) continue;
+          std::uint32_t& s = stamps_[row + x];
+          if (s == gen) continue;
+          s = gen;
+          sum += pixelCost(x - margin_x_, ly);
+        }
+      }
+    }
+  }
+  return sum;
+}
+
+double LimbFit::distance(const Pose& pose, const Placement& placement, const Observation& obs, int level) {
+  begin(placement, obs, level);
+  skin(pose, all_vertices_);
+  clearStatic();
+  const double sum = rasterise(all_triangles_, true);
+  clearStatic();
+  return (frame_.level->insideSum() + sum) * frame_.normaliser;
+}
+
+Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observation& obs, int level,
+                  double likelihood_sigma, LimbFitResult* result) {
+  if (!(likelihood_sigma > 0.0)) throw std::invalid_argument("LimbFit: the likelihood's sigma must be positive");
+  LimbFitResult r;
+  Pose pose = start;
+  r.distance_before = distance(pose, placement, obs, level);  // also begins the frame, skins all
+  const double inside = frame_.level->insideSum();
+  const double inv_2s2 = 0.5 / (likelihood_sigma * likelihood_sigma);
+  const double inv_2p2 = 0.5 / (options_.prior_sigma * options_.prior_sigma);
+  const glm::vec3 eye = camera_.centre();
+
+  for (const Limb& limb : limbs_) {
+    clearStatic();
+    const double static_sum = rasterise(limb.others, true);
+    const JointTransforms t = forwardKinematics(body_.skeleton, pose);
+    const glm::quat wp = t.rotations[kJointParents[limb.upper]], wu = t.rotations[limb.upper];
+    const glm::quat lu = pose.rotations[limb.upper], ll = pose.rotations[limb.lower];
+    // Two axes a bone: the line of sight (a swing within the image) and the one across both
+    // the bone and the line of sight (a swing towards or away from the camera).
+    const glm::vec3 sight = glm::normalize(t.positions[limb.upper] - eye);
+    const auto across = [&](int from, int to) {
+      const glm::vec3 c = glm::cross(t.positions[to] - t.positions[from], sight);
+      const float len = glm::length(c);
+      return len > 1e-3f ? c / len : glm::vec3(0.0f, 1.0f, 0.0f);
+    };
+    const std::array<glm::vec3, 4> axes = {sight, across(limb.upper, limb.upper_end), sight,
+                                           across(limb.lower, limb.lower_end)};
+    std::array<double, 4> theta{};
+    // the pose with the limb swung by `th`: a swing in the world frame at the joint,
+    // local' = parent⁻¹ · swing · parent · local
+    const auto swung = [&](const std::array<double, 4>& th) {
+      Pose p = pose;
+      const glm::quat du = glm::angleAxis(static_cast<float>(th[0]), axes[0]) *
+                           glm::angleAxis(static_cast<float>(th[1]), axes[1]);
+      const glm::quat dl = glm::angleAxis(static_cast<float>(th[2]), axes[2]) *
+                           glm::angleAxis(static_cast<float>(th[3]), axes[3]);
+      p.rotations[limb.upper] = glm::normalize(glm::inverse(wp) * du * wp * lu);
+      p.rotations[limb.lower] = glm::normalize(glm::inverse(wu) * dl * wu * ll);
+      return p;
+    };
+    const auto cost = [&](const std::array<double, 4>& th) {
+      skin(swung(th), limb.vertices);
+      const double d = (inside + static_sum + rasterise(limb.triangles, false)) * frame_.normaliser;
+      ++r.evaluations;
+      double prior = 0.0;
+      for (double v : th) prior += v * v;
+      return d * d * inv_2s2 + prior * inv_2p2;
+    };
+    double best = cost(theta);
+    double step = options_.first_step;
+    for (int round = 0; round < options_.rounds; ++round, step *= 0.5) {
+      for (int pass = 0; pass < options_.passes; ++pass) {
+        bool improved = false;
+        for (int k = 0; k < 4; k += options_.swing_in_depth ? 1 : 2) {
+          // both ways, the better taken: a limb swung across another part costs little there
+          // (it is hidden in its silhouette), a local minimum the first improvement runs into
+          std::array<double, 4> up = theta, down = theta;
+          up[k] += step;
+          down[k] -= step;
+          const double cu = cost(up), cd = cost(down);
+          if (std::min(cu, cd) < best - 1e-9) {
+            best = std::min(cu, cd);
+            theta = cu < cd ? up : down;
+            improved = true;
+          }
+        }
+        if (!improved) break;
+      }
+    }
+    // keep the best swing, and the limb's vertices there for the next limb's static mask
+    pose = swung(theta);
+    skin(pose, limb.vertices);
+  }
+  clearStatic();
+  r.distance_after = (inside + rasterise(all_triangles_, true)) * frame_.normaliser;
+  clearStatic();
+  if (result) *result = r;
+  return pose;
+}
+
+}  // namespace mocap

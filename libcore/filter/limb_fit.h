@@ -1,0 +1,108 @@
+// Beyond the tree: the limbs of an estimate fitted to the observed silhouette (docs/elements/
+// treefilter.md, "Limb fitting"). The tree holds poses some 10° apart and only the configurations
+// of its motion data; a golf swing's arms, say, are nowhere in it. Starting from the tree's pose,
+// each arm and leg is swung, its upper and its lower bone about two axes each, while its
+// silhouette — rasterised here on the CPU from the body mesh, at an observed level — fits better
+// than the swing costs under a Gaussian prior around the tree's pose.
+//
+// The cost is the likelihood's (eq. 3, on the same normalised weighted XOR as TreeFilter's
+// evaluation) plus the prior:  d²/(2σ²) + Σ θ²/(2σ_θ²).  A limb the silhouette does not show (in
+// front of the torso) has nothing to gain and stays where the tree put it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "body/body_model.h"
+#include "body/pose.h"
+#include "filter/observation.h"
+#include "render/camera.h"
+
+namespace mocap {
+
+struct LimbFitOptions {
+  /// How many levels coarser than the finest TreeFilter fits at: 1, the middle of the default
+  /// three (160×120 over the person), fits as well as the finest in the benchmarks at 2/3 of the
+  /// cost (docs/benchmarks.md).
+  int coarser = 1;
+  double prior_sigma = 1.0;         ///< σ_θ (radians) of each swing around the tree's pose
+  double first_step = 0.3;          ///< radians; halved each round
+  int rounds = 4;
+  int passes = 2;                   ///< coordinate passes a round at most
+  /// Also swing each bone towards or away from the camera (what its foreshortening shows), not
+  /// only within the image: on the held-out clips 0.29 px closer in 2D where within the image
+  /// alone gives 0.11, at twice the cost, and 1.7 mm further in 3D (the silhouette does not
+  /// tell towards from away; docs/benchmarks.md).
+  bool swing_in_depth = true;
+  bool Check() const;
+};
+
+/// What a fit did.
+struct LimbFitResult {
+  double distance_before = 0.0;  ///< normalised, as TreeFilter::evaluate, of the starting pose
+  double distance_after = 0.0;   ///< and of the fitted pose
+  int evaluations = 0;
+};
+
+/// @brief Fits the limbs of a body's poses to observed silhouettes. Not thread-safe (it keeps
+/// its buffers); one per stream.
+class LimbFit {
+ public:
+  /// @brief `camera` is the one the poses are seen by at the canonical frame (the tree's).
+  LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptions& options = LimbFitOptions());
+
+  const LimbFitOptions& options() const { return options_; }
+  void setOptions(const LimbFitOptions& options);
+
+  /// @brief The pose with its limbs fitted to `level` of `obs`, for `start` placed by
+  /// `placement` (canonical → observed working pixels), with the likelihood's σ (eq. 3).
+  Pose fit(const Pose& start, const Placement& placement, const Observation& obs, int level,
+           double likelihood_sigma, LimbFitResult* result = nullptr);
+
+  /// @brief The normalised distance of a pose, rasterised here (for tests: it approximates the
+  /// tree's rendered silhouettes' to within their rounding).
+  double distance(const Pose& pose, const Placement& placement, const Observation& obs, int level);
+
+ private:
+  struct Limb {
+    int upper, lower;                       // the joints swung: shoulder or hip, elbow or knee
+    int upper_end, lower_end;               // the joints their bones end at
+    std::vector<std::uint32_t> vertices;    // moved by the limb's joints
+    std::vector<std::uint32_t> triangles;   // with a vertex moved
+    std::vector<std::uint32_t> others;      // the rest
+  };
+  // The frame being fitted: the observed level and the map onto its pixels.
+  struct Frame {
+    const ObservedLevel* level = nullptr;
+    double ax = 1, bx = 0, ay = 1, by = 0;  // canonical pixel → level pixel
+    double normaliser = 1;                  // sum → normalised distance
+  };
+  void begin(const Placement& placement, const Observation& obs, int level);
+  void project(const std::vector<std::uint32_t>& vertices);
+  // Rasterises `triangles` of the projected vertices; each pixel not yet marked (in the static
+  // mask, or with this generation's stamp) is marked and its cost added.
+  double rasterise(const std::vector<std::uint32_t>& triangles, bool into_static);
+  double pixelCost(int x, int y) const;
+  void skin(const Pose& pose, const std::vector<std::uint32_t>& vertices);
+  void clearStatic();
+
+  const BodyModel& body_;
+  Camera camera_;
+  LimbFitOptions options_;
+  std::array<Limb, 4> limbs_;
+  std::vector<std::uint32_t> all_vertices_, all_triangles_;
+  Frame frame_;
+  std::vector<glm::vec3> world_;    // skinned vertices
+  std::vector<glm::vec2> pixels_;   // and where they are on the level
+  // The level grown by half its size on each side (a body beyond it still costs or is free).
+  int grid_w_ = 0, grid_h_ = 0, margin_x_ = 0, margin_y_ = 0;
+  std::vector<std::uint8_t> static_;
+  std::vector<std::uint32_t> stamps_;
+  std::uint32_t generation_ = 0;
+  int static_y0_ = 0, static_y1_ = 0;  // the rows the static mask has marks on
+};
+
+}  // namespace mocap

@@ -1,0 +1,137 @@
+#include "filter/limb_fit.h"
+
+#include <cmath>
+
+#include "body/body_model.h"
+#include "check_main.h"
+#include "render/renderer.h"
+
+using namespace mocap;
+
+namespace {
+
+const BodyModel& body() {
+  static const BodyModel model = loadBodyModel();
+  return model;
+}
+
+const Camera& camera() {
+  static const Camera c = Camera::standard();
+  return c;
+}
+
+cv::Mat render(const Pose& pose) {
+  static Renderer renderer;
+  PosedBody posed;
+  poseBody(body(), pose, posed);
+  RenderMesh mesh;
+  mesh.vertices = posed.vertices;
+  mesh.triangles = body().triangles;
+  mesh.triangle_parts = body().triangle_parts;
+  return renderer.renderSilhouette(mesh, camera());
+}
+
+glm::vec2 jointPixel(const Pose& pose, Joint joint) {
+  return camera().project(forwardKinematics(body().skeleton, pose).positions[index(joint)]);
+}
+
+// `pose` with `joint` turned by `angle` (radians) about the camera's line of sight: the limb
+// swung within the image.
+Pose swung(Pose pose, Joint joint, float angle) {
+  const JointTransforms t = forwardKinematics(body().skeleton, pose);
+  const glm::vec3 sight = glm::normalize(t.positions[index(joint)] - camera().centre());
+  const glm::quat parent = t.rotations[kJointParents[index(joint)]];
+  pose.rotations[index(joint)] =
+      glm::normalize(glm::inverse(parent) * glm::angleAxis(angle, sight) * parent * pose.rotations[index(joint)]);
+  return pose;
+}
+
+// Arms spread and one knee bent: every limb shows beside the torso.
+Pose spreadPose() {
+  Pose pose = Pose::rest(body().skeleton);
+  pose = swung(pose, Joint::LEFT_ARM, 0.5f);
+  pose = swung(pose, Joint::RIGHT_ARM, -0.4f);
+  pose = swung(pose, Joint::LEFT_FORE_ARM, 0.4f);
+  pose = swung(pose, Joint::RIGHT_UP_LEG, -0.25f);
+  pose = swung(pose, Joint::RIGHT_LEG, 0.3f);
+  return pose;
+}
+
+}  // namespace
+
+// The CPU rasterisation agrees with the renderer: the rendered pose's own silhouette is a near
+// perfect fit, and a pose with an arm elsewhere a clearly worse one.
+START_TEST(test_distance_agrees_with_the_renderer) {
+  const Pose pose = spreadPose();
+  const Observation obs = observeMask(render(pose));
+  LimbFit fit(body(), camera());
+  const int finest = static_cast<int>(obs.levels.size()) - 1;
+  const double own = fit.distance(pose, Placement{}, obs, finest);
+  const double other = fit.distance(swung(pose, Joint::LEFT_ARM, -0.6f), Placement{}, obs, finest);
+  ck_assert_msg(own < 0.2 * other, "own %.4f, other %.4f", own, other);
+  // a placement moves the model off the silhouette it was rendered to fit
+  const double moved = fit.distance(pose, Placement{1.0, 6.0, 0.0}, obs, finest);
+  ck_assert_msg(moved > 3 * own, "own %.4f, moved by 6 px %.4f", own, moved);
+}
+END_TEST
+
+// Limbs the tree put 15–20° off are swung back to the silhouette: the hands and feet move to
+// within two pixels of where they are.
+START_TEST(test_fits_limbs_the_tree_put_off) {
+  const Pose truth = spreadPose();
+  Pose start = swung(truth, Joint::LEFT_ARM, -0.3f);
+  start = swung(start, Joint::RIGHT_FORE_ARM, 0.35f);
+  start = swung(start, Joint::LEFT_UP_LEG, 0.25f);
+  const Observation obs = observeMask(render(truth));
+  LimbFit fit(body(), camera());
+  LimbFitResult result;
+  const Pose fitted = fit.fit(start, Placement{}, obs, static_cast<int>(obs.levels.size()) - 1, 0.005, &result);
+  ck_assert(result.distance_after < 0.5 * result.distance_before);
+  for (const Joint joint : {Joint::LEFT_HAND, Joint::RIGHT_HAND, Joint::LEFT_FOOT, Joint::RIGHT_FOOT}) {
+    const double before = glm::length(jointPixel(start, joint) - jointPixel(truth, joint));
+    const double after = glm::length(jointPixel(fitted, joint) - jointPixel(truth, joint));
+    ck_assert_msg(after < 2.0, "%s: %.1f px from the truth (%.1f before)", kJointNames[index(joint)].data(), after,
+                  before);
+  }
+}
+END_TEST
+
+// A silhouette that shows nothing of a limb's pose (the whole body where the model already is)
+// leaves the pose as it was: the prior holds it.
+START_TEST(test_keeps_a_pose_that_fits) {
+  const Pose truth = spreadPose();
+  const Observation obs = observeMask(render(truth));
+  LimbFit fit(body(), camera());
+  const Pose fitted = fit.fit(truth, Placement{}, obs, static_cast<int>(obs.levels.size()) - 1, 0.005);
+  for (const Joint joint : {Joint::LEFT_HAND, Joint::RIGHT_HAND, Joint::LEFT_FOOT, Joint::RIGHT_FOOT})
+    ck_assert_float_lt(glm::length(jointPixel(fitted, joint) - jointPixel(truth, joint)), 1.0f);
+}
+END_TEST
+
+START_TEST(test_rejects_bad_options) {
+  LimbFitOptions bad;
+  bad.prior_sigma = 0.0;
+  ck_assert(!bad.Check());
+  bool threw = false;
+  try {
+    LimbFit fit(body(), camera(), bad);
+  } catch (const std::invalid_argument&) {
+    threw = true;
+  }
+  ck_assert(threw);
+}
+END_TEST
+
+Suite* limbFitSuite() {
+  Suite* s = suite_create("limb_fit");
+  TCase* tc = tcase_create("core");
+  tcase_set_timeout(tc, 120);
+  tcase_add_test(tc, test_distance_agrees_with_the_renderer);
+  tcase_add_test(tc, test_fits_limbs_the_tree_put_off);
+  tcase_add_test(tc, test_keeps_a_pose_that_fits);
+  tcase_add_test(tc, test_rejects_bad_options);
+  suite_add_tcase(s, tc);
+  return s;
+}
+
+MOCAP_CHECK_MAIN(limbFitSuite)
