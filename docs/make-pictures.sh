@@ -60,6 +60,32 @@ gst-launch-1.0 -q compositor name=w background=white sink_1::xpos=324 sink_2::xp
   filesrc location="$tmp/walk-165.png" ! pngdec ! videoconvert ! w. \
   filesrc location="$tmp/walk-180.png" ! pngdec ! videoconvert ! w.
 
+# treefilter's fit-limbs: the held-out jump 13_42, frames 80, 100 and 120, with the observed
+# silhouette against the estimate's (poseoverlay mode=silhouette) and the true skeleton drawn
+# over it; the top row the tree's pose, the bottom row with fit-limbs=true (crops scaled 2x).
+for fit in false true; do
+  gst-launch-1.0 -q mocapsrc motion=models/motions/cmu/13_42.bvh lead-in=1.5 noise=3 jitter=10 \
+    seed=7 background=scene ! video/x-raw,width=320,height=240,framerate=30/1 ! \
+    bgsubtract learn-frames=30 ! silpyramid ! treefilter fit-limbs=$fit ! \
+    poseoverlay mode=silhouette ! poseoverlay pose=truth mode=skeleton show-text=false ! \
+    videoconvert ! pngenc ! multifilesink location="$tmp/jump-$fit-%03d.png"
+  for n in 080 100 120; do
+    gst-launch-1.0 -q filesrc location="$tmp/jump-$fit-$n.png" ! pngdec ! videoconvert ! \
+      videocrop left=100 top=20 right=100 bottom=20 ! videoscale method=nearest-neighbour ! \
+      video/x-raw,width=240,height=400 ! pngenc ! filesink location="$tmp/jump-$fit-crop-$n.png"
+  done
+done
+gst-launch-1.0 -q compositor name=f background=white sink_1::xpos=244 sink_2::xpos=488 \
+  sink_3::ypos=404 sink_4::xpos=244 sink_4::ypos=404 sink_5::xpos=488 sink_5::ypos=404 ! \
+  video/x-raw,width=728,height=804 ! videoconvert ! pngenc ! \
+  filesink location="$img/treefilter-fit-limbs.png" \
+  filesrc location="$tmp/jump-false-crop-080.png" ! pngdec ! videoconvert ! f. \
+  filesrc location="$tmp/jump-false-crop-100.png" ! pngdec ! videoconvert ! f. \
+  filesrc location="$tmp/jump-false-crop-120.png" ! pngdec ! videoconvert ! f. \
+  filesrc location="$tmp/jump-true-crop-080.png" ! pngdec ! videoconvert ! f. \
+  filesrc location="$tmp/jump-true-crop-100.png" ! pngdec ! videoconvert ! f. \
+  filesrc location="$tmp/jump-true-crop-120.png" ! pngdec ! videoconvert ! f.
+
 ./pipelines/foundation-demo.sh "$tmp/demo" >/dev/null
 cp "$tmp/demo/foundation-004.png" "$img/foundation-demo.png"
 echo "pictures written to $img"
