@@ -27,19 +27,18 @@ bool descends(int joint, int ancestor) {
 LimbFit::LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptions& options)
     : body_(body), camera_(camera), options_(options) {
   if (!options_.Check()) throw std::invalid_argument("invalid limb fit options");
-  const std::array<std::array<Joint, 4>, 4> chains = {{
-      {Joint::LEFT_ARM, Joint::LEFT_FORE_ARM, Joint::LEFT_FORE_ARM, Joint::LEFT_HAND},
-      {Joint::RIGHT_ARM, Joint::RIGHT_FORE_ARM, Joint::RIGHT_FORE_ARM, Joint::RIGHT_HAND},
-      {Joint::LEFT_UP_LEG, Joint::LEFT_LEG, Joint::LEFT_LEG, Joint::LEFT_FOOT},
-      {Joint::RIGHT_UP_LEG, Joint::RIGHT_LEG, Joint::RIGHT_LEG, Joint::RIGHT_FOOT},
+  const std::array<std::array<Joint, 3>, 4> chains = {{
+      {Joint::LEFT_ARM, Joint::LEFT_FORE_ARM, Joint::LEFT_HAND},
+      {Joint::RIGHT_ARM, Joint::RIGHT_FORE_ARM, Joint::RIGHT_HAND},
+      {Joint::LEFT_UP_LEG, Joint::LEFT_LEG, Joint::LEFT_FOOT},
+      {Joint::RIGHT_UP_LEG, Joint::RIGHT_LEG, Joint::RIGHT_FOOT},
   }};
   const std::size_t n = body_.vertices.size();
   for (std::size_t l = 0; l < limbs_.size(); ++l) {
     Limb& limb = limbs_[l];
     limb.upper = index(chains[l][0]);
-    limb.upper_end = index(chains[l][1]);
-    limb.lower = index(chains[l][2]);
-    limb.lower_end = index(chains[l][3]);
+    limb.lower = index(chains[l][1]);
+    limb.end = index(chains[l][2]);
     std::vector<bool> moved(n, false);
     for (std::size_t v = 0; v < n; ++v)
       for (int k = 0; k < 4; ++k)
@@ -217,8 +216,8 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
       const float len = glm::length(c);
       return len > 1e-3f ? c / len : glm::vec3(0.0f, 1.0f, 0.0f);
     };
-    const std::array<glm::vec3, 4> axes = {sight, across(limb.upper, limb.upper_end), sight,
-                                           across(limb.lower, limb.lower_end)};
+    const std::array<glm::vec3, 4> axes = {sight, across(limb.upper, limb.lower), sight,
+                                           across(limb.lower, limb.end)};
     std::array<double, 4> theta{};
     // the pose with the limb swung by `th`: a swing in the world frame at the joint,
     // local' = parent⁻¹ · swing · parent · local

@@ -51,7 +51,8 @@ struct LimbFitResult {
 /// its buffers); one per stream.
 class LimbFit {
  public:
-  /// @brief `camera` is the one the poses are seen by at the canonical frame (the tree's).
+  /// @brief `camera` is the one the poses are seen by at the canonical frame (the tree's);
+  /// `body` must outlive the fit.
   LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptions& options = LimbFitOptions());
 
   const LimbFitOptions& options() const { return options_; }
@@ -69,7 +70,7 @@ class LimbFit {
  private:
   struct Limb {
     int upper, lower;                       // the joints swung: shoulder or hip, elbow or knee
-    int upper_end, lower_end;               // the joints their bones end at
+    int end;                                // the joint the lower bone ends at: wrist or ankle
     std::vector<std::uint32_t> vertices;    // moved by the limb's joints
     std::vector<std::uint32_t> triangles;   // with a vertex moved
     std::vector<std::uint32_t> others;      // the rest

@@ -156,12 +156,10 @@ void TreeFilter::setBody(const BodyModel& body) {
 
 Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
   Estimate e = stepTree(obs, hidden_parts);
-  e.fitted_distance = e.distance;
   if (!e.has_pose || !options_.fit_limbs || !limb_fit_) return e;
   LimbFitResult fit;
   const int level = std::max(0, static_cast<int>(obs.levels.size()) - 1 - options_.limb_fit.coarser);
   e.pose = limb_fit_->fit(e.pose, e.placement, obs, level, options_.likelihood_sigma, &fit);
-  e.fitted_distance = fit.distance_after;
   e.evaluated += fit.evaluations;
   fillJoints(e, obs.working);
   return e;

@@ -10,8 +10,8 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-#include "body/pose.h"
 #include "body/body_model.h"
+#include "body/pose.h"
 #include "filter/dynamics.h"
 #include "filter/limb_fit.h"
 #include "filter/observation.h"
@@ -108,7 +108,6 @@ struct Estimate {
   Pose pose;
   Placement placement;                ///< canonical → observed working pixels
   double distance = 0.0;              ///< normalised finest-level distance of that leaf
-  double fitted_distance = 0.0;       ///< the same of the fitted pose (fit_limbs), else `distance`
   double confidence = 0.0;            ///< 0..1
   // In the observed camera: the tree camera's focal length, centred on the working frame:
   glm::vec3 root_camera{0.0f};                        ///< mm
@@ -175,9 +174,9 @@ class TreeFilter {
     bool had_pose;
   };
   Track saveTrack() const;
-  // step() but for fitting the limbs.
-  Estimate stepTree(const Observation& observation, const std::array<bool, kNumBodyParts>* hidden_parts);
   void restoreTrack(const Track& track);
+  // step() but for fitting the limbs: the track's frame, with its re-detection.
+  Estimate stepTree(const Observation& observation, const std::array<bool, kNumBodyParts>* hidden_parts);
   // One frame of the filter: tracking with the particles, or detection without; a detection
   // with `window_center` set looks only at the top-level poses within redetect_window of it.
   Estimate filterStep(const Observation& observation, const std::array<bool, kNumBodyParts>* hidden_parts,
