@@ -67,17 +67,15 @@ void LimbFit::begin(const Placement& placement, const Observation& obs, int leve
     throw std::invalid_argument("LimbFit: no such level");
   const ObservedLevel& ol = obs.levels[level];
   frame_.level = &ol;
-  // canonical working pixel → observed working pixel → level pixel (pixel centres)
-  const double kx = ol.width() / obs.window.width, ky = ol.height() / obs.window.height;
-  frame_.ax = kx * placement.scale;
-  frame_.ay = ky * placement.scale;
-  frame_.bx = kx * (placement.dx - obs.window.x) + 0.5 * kx - 0.5;
-  frame_.by = ky * (placement.dy - obs.window.y) + 0.5 * ky - 0.5;
+  // canonical working pixel → level pixel: the tree's map, for a "tree level" of the canonical size
+  const cv::Size canonical(camera_.intrinsics.width, camera_.intrinsics.height);
+  frame_.map = LevelMap::make(placement, canonical, canonical, obs, level);
   // as TreeFilter::evaluate: per level pixel, on the coarsest level's scale
   frame_.normaliser = static_cast<double>(obs.levels[0].width()) / ol.width() /
                       (static_cast<double>(ol.width()) * ol.height());
   const int w = ol.width(), h = ol.height();
-  if (w / 2 != margin_x_ || h / 2 != margin_y_ || grid_w_ != w + 2 * (w / 2)) {
+  if (w != level_size_.width || h != level_size_.height) {
+    level_size_ = cv::Size(w, h);
     margin_x_ = w / 2;
     margin_y_ = h / 2;
     grid_w_ = w + 2 * margin_x_;
@@ -101,8 +99,8 @@ void LimbFit::project(const std::vector<std::uint32_t>& vertices) {
     const glm::vec3 c = glm::vec3(cam * glm::vec4(world_[i], 1.0f));
     const double z = std::max(c.z, 1.0f);
     const double u = k.fx * c.x / z + k.cx, v = k.fy * c.y / z + k.cy;
-    pixels_[i] = glm::vec2(static_cast<float>(frame_.ax * u + frame_.bx + margin_x_),
-                           static_cast<float>(frame_.ay * v + frame_.by + margin_y_));
+    pixels_[i] = glm::vec2(static_cast<float>(frame_.map.ax * u + frame_.map.bx + margin_x_),
+                           static_cast<float>(frame_.map.ay * v + frame_.map.by + margin_y_));
   }
 }
 
@@ -196,7 +194,8 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
   if (!(likelihood_sigma > 0.0)) throw std::invalid_argument("LimbFit: the likelihood's sigma must be positive");
   LimbFitResult r;
   Pose pose = start;
-  r.distance_before = distance(pose, placement, obs, level);  // also begins the frame, skins all
+  begin(placement, obs, level);
+  skin(pose, all_vertices_);
   const double inside = frame_.level->insideSum();
   const double inv_2s2 = 0.5 / (likelihood_sigma * likelihood_sigma);
   const double inv_2p2 = 0.5 / (options_.prior_sigma * options_.prior_sigma);
@@ -231,15 +230,20 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
       p.rotations[limb.lower] = glm::normalize(glm::inverse(wu) * dl * wu * ll);
       return p;
     };
+    // a try's cost, and its distance: the whole body's (the rest is in the static mask)
+    struct Try {
+      double cost, distance;
+    };
     const auto cost = [&](const std::array<double, 4>& th) {
       skin(swung(th), limb.vertices);
       const double d = (inside + static_sum + rasterise(limb.triangles, false)) * frame_.normaliser;
       ++r.evaluations;
       double prior = 0.0;
       for (double v : th) prior += v * v;
-      return d * d * inv_2s2 + prior * inv_2p2;
+      return Try{d * d * inv_2s2 + prior * inv_2p2, d};
     };
-    double best = cost(theta);
+    Try best = cost(theta);
+    if (&limb == &limbs_.front()) r.distance_before = best.distance;
     double step = options_.first_step;
     for (int round = 0; round < options_.rounds; ++round, step *= 0.5) {
       for (int pass = 0; pass < options_.passes; ++pass) {
@@ -250,10 +254,11 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
           std::array<double, 4> up = theta, down = theta;
           up[k] += step;
           down[k] -= step;
-          const double cu = cost(up), cd = cost(down);
-          if (std::min(cu, cd) < best - 1e-9) {
-            best = std::min(cu, cd);
-            theta = cu < cd ? up : down;
+          const Try tu = cost(up), td = cost(down);
+          const Try& better = tu.cost < td.cost ? tu : td;
+          if (better.cost < best.cost - 1e-9) {
+            best = better;
+            theta = tu.cost < td.cost ? up : down;
             improved = true;
           }
         }
@@ -263,10 +268,8 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
     // keep the best swing, and the limb's vertices there for the next limb's static mask
     pose = swung(theta);
     skin(pose, limb.vertices);
+    r.distance_after = best.distance;
   }
-  clearStatic();
-  r.distance_after = (inside + rasterise(all_triangles_, true)) * frame_.normaliser;
-  clearStatic();
   if (result) *result = r;
   return pose;
 }

@@ -78,7 +78,7 @@ class LimbFit {
   // The frame being fitted: the observed level and the map onto its pixels.
   struct Frame {
     const ObservedLevel* level = nullptr;
-    double ax = 1, bx = 0, ay = 1, by = 0;  // canonical pixel → level pixel
+    LevelMap map;                           // canonical pixel → level pixel
     double normaliser = 1;                  // sum → normalised distance
   };
   void begin(const Placement& placement, const Observation& obs, int level);
@@ -99,6 +99,7 @@ class LimbFit {
   std::vector<glm::vec3> world_;    // skinned vertices
   std::vector<glm::vec2> pixels_;   // and where they are on the level
   // The level grown by half its size on each side (a body beyond it still costs or is free).
+  cv::Size level_size_;  // the grids' level
   int grid_w_ = 0, grid_h_ = 0, margin_x_ = 0, margin_y_ = 0;
   std::vector<std::uint8_t> static_;
   std::vector<std::uint32_t> stamps_;
