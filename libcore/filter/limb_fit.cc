@@ -7,11 +7,13 @@
 
 #include <glm/gtc/quaternion.hpp>
 
+#include "util/target_clones.h"
+
 namespace mocap {
 
 bool LimbFitOptions::Check() const {
   return coarser >= 0 && prior_sigma > 0.0 && first_step > 0.0 && first_step < 1.0 && rounds >= 1 &&
-         rounds <= 8 && passes >= 1 && passes <= 8;
+         rounds <= 8 && passes >= 1 && passes <= 8 && inside_floor >= 0.0 && inside_floor <= 100.0;
 }
 
 namespace {
@@ -34,6 +36,8 @@ LimbFit::LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptio
       {Joint::RIGHT_UP_LEG, Joint::RIGHT_LEG, Joint::RIGHT_FOOT},
   }};
   const std::size_t n = body_.vertices.size();
+  // which limbs move each triangle (a bit a limb)
+  std::vector<std::uint8_t> touches(body_.triangles.size(), 0);
   for (std::size_t l = 0; l < limbs_.size(); ++l) {
     Limb& limb = limbs_[l];
     limb.upper = index(chains[l][0]);
@@ -47,8 +51,15 @@ LimbFit::LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptio
       if (moved[v]) limb.vertices.push_back(static_cast<std::uint32_t>(v));
     for (std::size_t t = 0; t < body_.triangles.size(); ++t) {
       const auto& tri = body_.triangles[t];
-      (moved[tri[0]] || moved[tri[1]] || moved[tri[2]] ? limb.triangles : limb.others)
-          .push_back(static_cast<std::uint32_t>(t));
+      if (moved[tri[0]] || moved[tri[1]] || moved[tri[2]]) touches[t] |= static_cast<std::uint8_t>(1u << l);
+    }
+  }
+  for (std::size_t t = 0; t < body_.triangles.size(); ++t) {
+    const auto i = static_cast<std::uint32_t>(t);
+    if (!touches[t]) core_triangles_.push_back(i);
+    for (std::size_t l = 0; l < limbs_.size(); ++l) {
+      if (touches[t] & (1u << l)) limbs_[l].triangles.push_back(i);
+      else if (touches[t]) limbs_[l].others.push_back(i);
     }
   }
   for (std::size_t v = 0; v < n; ++v) all_vertices_.push_back(static_cast<std::uint32_t>(v));
@@ -81,9 +92,34 @@ void LimbFit::begin(const Placement& placement, const Observation& obs, int leve
     grid_w_ = w + 2 * margin_x_;
     grid_h_ = h + 2 * margin_y_;
     static_.assign(static_cast<std::size_t>(grid_w_) * grid_h_, 0);
+    core_static_.assign(static_.size(), 0);
     stamps_.assign(static_.size(), 0);
+    costs_.assign(static_.size(), 0.0f);
     generation_ = 0;
     static_y0_ = static_y1_ = 0;
+  }
+  // What each pixel of the grid adds, and Σ over the observed silhouette of its weights (the
+  // cost of covering nothing), both with the inside floor.
+  const float floor = static_cast<float>(options_.inside_floor);
+  const float outside = ol.outsideWeight();
+  frame_.inside = 0.0;
+  for (int gy = 0; gy < grid_h_; ++gy) {
+    float* row = &costs_[static_cast<std::size_t>(gy) * grid_w_];
+    const int y = gy - margin_y_;
+    // beyond the level: charged only when every edge it lies beyond is in the frame
+    const bool charged_row = y < 0 ? ol.chargedAbove() : y >= h ? ol.chargedBelow() : true;
+    std::fill(row, row + margin_x_, charged_row && ol.chargedLeft() ? outside : 0.0f);
+    std::fill(row + margin_x_ + w, row + grid_w_, charged_row && ol.chargedRight() ? outside : 0.0f);
+    if (y < 0 || y >= h) {
+      std::fill(row + margin_x_, row + margin_x_ + w, charged_row ? outside : 0.0f);
+      continue;
+    }
+    for (int x = 0; x < w; ++x) {
+      const float v = static_cast<float>(ol.rowSum(y, x, x + 1));  // −w inside the observed silhouette
+      const float c = v < 0.0f ? std::min(v, -floor) : v;
+      row[margin_x_ + x] = c;
+      if (c < 0.0f) frame_.inside -= c;
+    }
   }
 }
 
@@ -104,15 +140,6 @@ void LimbFit::project(const std::vector<std::uint32_t>& vertices) {
   }
 }
 
-double LimbFit::pixelCost(int x, int y) const {
-  const ObservedLevel& l = *frame_.level;
-  if (x >= 0 && y >= 0 && x < l.width() && y < l.height()) return l.rowSum(y, x, x + 1);
-  // beyond the level: charged only when every edge it lies beyond is in the frame
-  const bool charged = (x >= 0 || l.chargedLeft()) && (x < l.width() || l.chargedRight()) &&
-                       (y >= 0 || l.chargedAbove()) && (y < l.height() || l.chargedBelow());
-  return charged ? l.outsideWeight() : 0.0;
-}
-
 void LimbFit::clearStatic() {
   if (static_y1_ > static_y0_)
     std::memset(&static_[static_cast<std::size_t>(static_y0_) * grid_w_], 0,
@@ -121,6 +148,20 @@ void LimbFit::clearStatic() {
   static_y1_ = 0;
 }
 
+double LimbFit::drawStatic(const std::vector<std::uint32_t>& triangles) {
+  clearStatic();
+  if (core_y1_ > core_y0_) {
+    const std::size_t from = static_cast<std::size_t>(core_y0_) * grid_w_;
+    std::memcpy(&static_[from], &core_static_[from], static_cast<std::size_t>(core_y1_ - core_y0_) * grid_w_);
+  }
+  static_y0_ = core_y0_;
+  static_y1_ = core_y1_;
+  return core_sum_ + rasterise(triangles, true);
+}
+
+// An AVX2 clone (util/target_clones.h): SSE4.1's roundss rounds each row's ends in one
+// instruction, a quarter of a try's time.
+MOCAP_TARGET_CLONES("avx2")
 double LimbFit::rasterise(const std::vector<std::uint32_t>& triangles, bool into_static) {
   double sum = 0.0;
   if (!into_static && ++generation_ == 0) {  // wrapped round: no stamp may look current
@@ -156,7 +197,6 @@ double LimbFit::rasterise(const std::vector<std::uint32_t>& triangles, bool into
       const int x0 = static_cast<int>(std::ceil(xl)), x1 = static_cast<int>(std::floor(xr));
       if (x1 < x0) continue;
       const std::size_t row = static_cast<std::size_t>(y) * grid_w_;
-      const int ly = y - margin_y_;
       if (into_static) {
         static_y0_ = std::min(static_y0_, y);
         static_y1_ = std::max(static_y1_, y + 1);
@@ -164,7 +204,7 @@ double LimbFit::rasterise(const std::vector<std::uint32_t>& triangles, bool into
           std::uint8_t& s = static_[row + x];
           if (s) continue;
           s = 1;
-          sum += pixelCost(x - margin_x_, ly);
+          sum += costs_[row + x];
         }
       } else {
         for (int x = x0; x <= x1; ++x) {
@@ -172,7 +212,7 @@ double LimbFit::rasterise(const std::vector<std::uint32_t>& triangles, bool into
           std::uint32_t& s = stamps_[row + x];
           if (s == gen) continue;
           s = gen;
-          sum += pixelCost(x - margin_x_, ly);
+          sum += costs_[row + x];
         }
       }
     }
@@ -186,7 +226,7 @@ double LimbFit::distance(const Pose& pose, const Placement& placement, const Obs
   clearStatic();
   const double sum = rasterise(all_triangles_, true);
   clearStatic();
-  return (frame_.level->insideSum() + sum) * frame_.normaliser;
+  return (frame_.inside + sum) * frame_.normaliser;
 }
 
 Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observation& obs, int level,
@@ -196,14 +236,22 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
   Pose pose = start;
   begin(placement, obs, level);
   skin(pose, all_vertices_);
-  const double inside = frame_.level->insideSum();
+  const double inside = frame_.inside;
+  // the core's static mask, once: no limb moves it
+  clearStatic();
+  core_sum_ = rasterise(core_triangles_, true);
+  core_y0_ = static_y0_;
+  core_y1_ = static_y1_;
+  if (core_y1_ > core_y0_) {
+    const std::size_t from = static_cast<std::size_t>(core_y0_) * grid_w_;
+    std::memcpy(&core_static_[from], &static_[from], static_cast<std::size_t>(core_y1_ - core_y0_) * grid_w_);
+  }
   const double inv_2s2 = 0.5 / (likelihood_sigma * likelihood_sigma);
   const double inv_2p2 = 0.5 / (options_.prior_sigma * options_.prior_sigma);
   const glm::vec3 eye = camera_.centre();
 
   for (const Limb& limb : limbs_) {
-    clearStatic();
-    const double static_sum = rasterise(limb.others, true);
+    const double static_sum = drawStatic(limb.others);
     const JointTransforms t = forwardKinematics(body_.skeleton, pose);
     const glm::quat wp = t.rotations[kJointParents[limb.upper]], wu = t.rotations[limb.upper];
     const glm::quat lu = pose.rotations[limb.upper], ll = pose.rotations[limb.lower];

@@ -30,8 +30,18 @@ struct LimbFitOptions {
   int coarser = 1;
   double prior_sigma = 1.0;         ///< σ_θ (radians) of each swing around the tree's pose
   double first_step = 0.3;          ///< radians; halved each round
-  int rounds = 4;
-  int passes = 2;                   ///< coordinate passes a round at most
+  /// Three rounds (17°, 9°, 4°): as close as four (the fourth's 2° is below the level's
+  /// pixel), in 3/4 of the tries (docs/benchmarks.md).
+  int rounds = 3;
+  /// Coordinate passes a round at most. Two: after a bone's swing the other axes' best moves, and
+  /// one pass leaves arms 2–6 px off that two bring within 1.5 (limb_fit_test).
+  int passes = 2;
+  /// The least an observed pixel weighs in the fit. Eq. 7's inner weight falls to nothing at the
+  /// contour, and where a limb lies against the torso the contour is the blob's, far from its
+  /// skeleton: a limb drawn a few pixels inside the observed one misses almost nothing, and the
+  /// fit left the arms there. With the floor, each pixel it leaves uncovered costs as much as
+  /// spilling two pixels outside. 0 is eq. 7 as the tree's search has it.
+  double inside_floor = 2.0;
   /// Also swing each bone towards or away from the camera (what its foreshortening shows), not
   /// only within the image: on the held-out clips 0.29 px closer in 2D where within the image
   /// alone gives 0.11, at twice the cost, and 1.7 mm further in 3D (the silhouette does not
@@ -73,20 +83,23 @@ class LimbFit {
     int end;                                // the joint the lower bone ends at: wrist or ankle
     std::vector<std::uint32_t> vertices;    // moved by the limb's joints
     std::vector<std::uint32_t> triangles;   // with a vertex moved
-    std::vector<std::uint32_t> others;      // the rest
+    std::vector<std::uint32_t> others;      // the other limbs' triangles (the rest is core_)
   };
   // The frame being fitted: the observed level and the map onto its pixels.
   struct Frame {
     const ObservedLevel* level = nullptr;
     LevelMap map;                           // canonical pixel → level pixel
     double normaliser = 1;                  // sum → normalised distance
+    double inside = 0;                      // Σ over the observed silhouette, floored weights
   };
   void begin(const Placement& placement, const Observation& obs, int level);
   void project(const std::vector<std::uint32_t>& vertices);
   // Rasterises `triangles` of the projected vertices; each pixel not yet marked (in the static
   // mask, or with this generation's stamp) is marked and its cost added.
   double rasterise(const std::vector<std::uint32_t>& triangles, bool into_static);
-  double pixelCost(int x, int y) const;
+  // The static mask: core_triangles_ (restored from their own, drawn once a fit), then
+  // `triangles` over them; returns the sum of all it covers.
+  double drawStatic(const std::vector<std::uint32_t>& triangles);
   void skin(const Pose& pose, const std::vector<std::uint32_t>& vertices);
   void clearStatic();
 
@@ -95,6 +108,7 @@ class LimbFit {
   LimbFitOptions options_;
   std::array<Limb, 4> limbs_;
   std::vector<std::uint32_t> all_vertices_, all_triangles_;
+  std::vector<std::uint32_t> core_triangles_;  // with no vertex any limb moves
   Frame frame_;
   std::vector<glm::vec3> world_;    // skinned vertices
   std::vector<glm::vec2> pixels_;   // and where they are on the level
@@ -103,8 +117,12 @@ class LimbFit {
   int grid_w_ = 0, grid_h_ = 0, margin_x_ = 0, margin_y_ = 0;
   std::vector<std::uint8_t> static_;
   std::vector<std::uint32_t> stamps_;
+  std::vector<float> costs_;  // what a model pixel there adds to the distance's sum, this frame
   std::uint32_t generation_ = 0;
   int static_y0_ = 0, static_y1_ = 0;  // the rows the static mask has marks on
+  std::vector<std::uint8_t> core_static_;  // the static mask of core_triangles_ alone,
+  int core_y0_ = 0, core_y1_ = 0;          // its rows,
+  double core_sum_ = 0.0;                  // and its sum
 };
 
 }  // namespace mocap

@@ -108,10 +108,39 @@ START_TEST(test_keeps_a_pose_that_fits) {
 }
 END_TEST
 
+// Arms hanging by the body, the tree's pose 6–11° off each: fitted at treefilter's level (the
+// middle one), the hands come within 2 px. One coordinate pass a round leaves them 2–6 px off
+// here (a bone's best swing about one axis moves once the other has moved).
+START_TEST(test_fits_arms_hanging_by_the_body) {
+  const int middle = 1;
+  LimbFit fit(body(), camera());
+  for (const float hang : {0.0f, 0.2f, 0.35f}) {
+    Pose truth = Pose::rest(body().skeleton);
+    truth = swung(truth, Joint::LEFT_ARM, hang);
+    truth = swung(truth, Joint::RIGHT_ARM, -hang);
+    const Observation obs = observeMask(render(truth));
+    for (const float off : {0.1f, 0.2f}) {
+      Pose start = swung(truth, Joint::LEFT_ARM, off);
+      start = swung(start, Joint::RIGHT_ARM, -off);
+      const Pose fitted = fit.fit(start, Placement{}, obs, middle, 0.005);
+      for (const Joint hand : {Joint::LEFT_HAND, Joint::RIGHT_HAND}) {
+        const double after = glm::length(jointPixel(fitted, hand) - jointPixel(truth, hand));
+        ck_assert_msg(after < 2.0, "arms %.2f rad out, %.2f off: %s %.1f px from the truth (%.1f before)", hang, off,
+                      kJointNames[index(hand)].data(), after,
+                      glm::length(jointPixel(start, hand) - jointPixel(truth, hand)));
+      }
+    }
+  }
+}
+END_TEST
+
 START_TEST(test_rejects_bad_options) {
   LimbFitOptions bad;
   bad.prior_sigma = 0.0;
   ck_assert(!bad.Check());
+  LimbFitOptions negative_floor;
+  negative_floor.inside_floor = -1.0;
+  ck_assert(!negative_floor.Check());
   bool threw = false;
   try {
     LimbFit fit(body(), camera(), bad);
@@ -129,6 +158,7 @@ Suite* limbFitSuite() {
   tcase_add_test(tc, test_distance_agrees_with_the_renderer);
   tcase_add_test(tc, test_fits_limbs_the_tree_put_off);
   tcase_add_test(tc, test_keeps_a_pose_that_fits);
+  tcase_add_test(tc, test_fits_arms_hanging_by_the_body);
   tcase_add_test(tc, test_rejects_bad_options);
   suite_add_tcase(s, tc);
   return s;
