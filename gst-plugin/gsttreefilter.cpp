@@ -27,8 +27,8 @@
  *
  * With #GstTreeFilter:fit-limbs the estimate goes beyond the tree's poses: its arms and legs are
  * swung, bone by bone, until the body mesh's silhouette fits the observed one better than the
- * swing costs (a Gaussian prior around the tree's pose). Closer joints for a few milliseconds a
- * frame (docs/benchmarks.md); the tracking itself is unchanged.
+ * swing costs (a Gaussian prior around the tree's pose). Closer joints for 1–2 ms a frame
+ * (docs/benchmarks.md); the tracking itself is unchanged.
  *
  * #GstTreeFilter:body `auto` chooses the body model: every body that has a tree where
  * `mocap-tree build` puts it (`mocap-tree path --body NAME`) is tracked in parallel for the
@@ -743,7 +743,7 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
   g_object_class_install_property (gobject_class, PROP_FIT_LIMBS,
       g_param_spec_boolean ("fit-limbs", "Fit limbs",
           "Fit the estimate's arms and legs to the silhouette beyond the tree's poses: closer "
-          "joints for a few ms a frame more (docs/elements/treefilter.md)",
+          "joints for 1-2 ms a frame more (docs/elements/treefilter.md)",
           kFilterDefaults.fit_limbs, playing));
 
   gst_element_class_set_static_metadata (element_class,
