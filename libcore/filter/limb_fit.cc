@@ -13,7 +13,8 @@ namespace mocap {
 
 bool LimbFitOptions::Check() const {
   return coarser >= 0 && prior_sigma > 0.0 && first_step > 0.0 && first_step < 1.0 && rounds >= 1 &&
-         rounds <= 8 && passes >= 1 && passes <= 8 && inside_floor >= 0.0 && inside_floor <= 100.0;
+         rounds <= 8 && passes >= 1 && passes <= 8 && inside_floor >= 0.0 && inside_floor <= 100.0 &&
+         scan_directions >= 0 && scan_directions <= 72;
 }
 
 namespace {
@@ -250,7 +251,8 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
   const double inv_2p2 = 0.5 / (options_.prior_sigma * options_.prior_sigma);
   const glm::vec3 eye = camera_.centre();
 
-  for (const Limb& limb : limbs_) {
+  // One limb: the search from where it is, and with `scan` first its upper bone all round.
+  const auto fitLimb = [&](const Limb& limb, bool scan) {
     const double static_sum = drawStatic(limb.others);
     const JointTransforms t = forwardKinematics(body_.skeleton, pose);
     const glm::quat wp = t.rotations[kJointParents[limb.upper]], wu = t.rotations[limb.upper];
@@ -291,33 +293,58 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
       return Try{d * d * inv_2s2 + prior * inv_2p2, d};
     };
     Try best = cost(theta);
-    if (&limb == &limbs_.front()) r.distance_before = best.distance;
-    double step = options_.first_step;
-    for (int round = 0; round < options_.rounds; ++round, step *= 0.5) {
-      for (int pass = 0; pass < options_.passes; ++pass) {
-        bool improved = false;
-        for (int k = 0; k < 4; k += options_.swing_in_depth ? 1 : 2) {
-          // both ways, the better taken: a limb swung across another part costs little there
-          // (it is hidden in its silhouette), a local minimum the first improvement runs into
-          std::array<double, 4> up = theta, down = theta;
-          up[k] += step;
-          down[k] -= step;
-          const Try tu = cost(up), td = cost(down);
-          const Try& better = tu.cost < td.cost ? tu : td;
-          if (better.cost < best.cost - 1e-9) {
-            best = better;
-            theta = tu.cost < td.cost ? up : down;
-            improved = true;
+    if (&limb == &limbs_.front() && !scan) r.distance_before = best.distance;
+    const auto search = [&] {
+      double step = options_.first_step;
+      for (int round = 0; round < options_.rounds; ++round, step *= 0.5) {
+        for (int pass = 0; pass < options_.passes; ++pass) {
+          bool improved = false;
+          for (int k = 0; k < 4; k += options_.swing_in_depth ? 1 : 2) {
+            // both ways, the better taken: a limb swung across another part costs little there
+            // (it is hidden in its silhouette), a local minimum the first improvement runs into
+            std::array<double, 4> up = theta, down = theta;
+            up[k] += step;
+            down[k] -= step;
+            const Try tu = cost(up), td = cost(down);
+            const Try& better = tu.cost < td.cost ? tu : td;
+            if (better.cost < best.cost - 1e-9) {
+              best = better;
+              theta = tu.cost < td.cost ? up : down;
+              improved = true;
+            }
           }
+          if (!improved) break;
         }
-        if (!improved) break;
       }
+    };
+    if (scan) {
+      // the upper bone all round the line of sight (the limb as it is at 0); the search from the
+      // best if it beats where the limb is
+      const int n = options_.scan_directions;
+      bool found = false;
+      for (int i = 1; i < n; ++i) {
+        const double around = 2.0 * M_PI * i / n;
+        const Try t = cost({around > M_PI ? around - 2.0 * M_PI : around, 0.0, 0.0, 0.0});
+        if (t.cost < best.cost - 1e-9) {
+          best = t;
+          theta = {around > M_PI ? around - 2.0 * M_PI : around, 0.0, 0.0, 0.0};
+          found = true;
+        }
+      }
+      if (found) search();
+    } else {
+      search();
     }
     // keep the best swing, and the limb's vertices there for the next limb's static mask
     pose = swung(theta);
     skin(pose, limb.vertices);
     r.distance_after = best.distance;
-  }
+  };
+  for (const Limb& limb : limbs_) fitLimb(limb, false);
+  // A second sweep: each limb tried all round, and searched again from a direction that fits
+  // better (its prior now around the first sweep's fit).
+  if (options_.scan_directions > 0)
+    for (const Limb& limb : limbs_) fitLimb(limb, true);
   if (result) *result = r;
   return pose;
 }

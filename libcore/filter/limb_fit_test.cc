@@ -134,6 +134,29 @@ START_TEST(test_fits_arms_hanging_by_the_body) {
 }
 END_TEST
 
+// An arm the tree has raised over the head where it is spread: 92° off, beyond the reach of the
+// search's steps. The second sweep's scan round the line of sight finds it; without it the arm
+// stays off (31 px).
+START_TEST(test_scan_finds_a_limb_far_off) {
+  const Pose truth = spreadPose();
+  const Pose start = swung(truth, Joint::LEFT_ARM, 1.6f);
+  const Observation obs = observeMask(render(truth));
+  const int middle = 1;
+  LimbFitOptions no_scan;
+  no_scan.scan_directions = 0;
+  const double hand_before = glm::length(jointPixel(start, Joint::LEFT_HAND) - jointPixel(truth, Joint::LEFT_HAND));
+  LimbFit without(body(), camera(), no_scan);
+  const Pose local = without.fit(start, Placement{}, obs, middle, 0.005);
+  const double hand_local = glm::length(jointPixel(local, Joint::LEFT_HAND) - jointPixel(truth, Joint::LEFT_HAND));
+  LimbFit with(body(), camera());
+  const Pose scanned = with.fit(start, Placement{}, obs, middle, 0.005);
+  const double hand_scanned = glm::length(jointPixel(scanned, Joint::LEFT_HAND) - jointPixel(truth, Joint::LEFT_HAND));
+  ck_assert_msg(hand_local > 10.0, "without the scan the hand came to %.1f px (from %.1f)", hand_local, hand_before);
+  ck_assert_msg(hand_scanned < 2.0, "with the scan the hand is %.1f px off (%.1f without, %.1f before)", hand_scanned,
+                hand_local, hand_before);
+}
+END_TEST
+
 START_TEST(test_rejects_bad_options) {
   LimbFitOptions bad;
   bad.prior_sigma = 0.0;
@@ -159,6 +182,7 @@ Suite* limbFitSuite() {
   tcase_add_test(tc, test_fits_limbs_the_tree_put_off);
   tcase_add_test(tc, test_keeps_a_pose_that_fits);
   tcase_add_test(tc, test_fits_arms_hanging_by_the_body);
+  tcase_add_test(tc, test_scan_finds_a_limb_far_off);
   tcase_add_test(tc, test_rejects_bad_options);
   suite_add_tcase(s, tc);
   return s;
