@@ -74,14 +74,16 @@ void LimbFit::setOptions(const LimbFitOptions& options) {
   options_ = options;
 }
 
-void LimbFit::begin(const Placement& placement, const Observation& obs, int level) {
+void LimbFit::begin(const Pose& pose, const Placement& placement, const Observation& obs, int level) {
   if (level < 0 || level >= static_cast<int>(obs.levels.size()))
     throw std::invalid_argument("LimbFit: no such level");
   const ObservedLevel& ol = obs.levels[level];
   frame_.level = &ol;
-  // canonical working pixel → level pixel: the tree's map, for a "tree level" of the canonical size
-  const cv::Size canonical(camera_.intrinsics.width, camera_.intrinsics.height);
-  frame_.map = LevelMap::make(placement, canonical, canonical, obs, level);
+  // The body seen from where the person is, as the estimate's joints are (TreeFilter), not the
+  // tree's canonical view moved and scaled: off the camera's axis the two differ.
+  frame_.seen = ObservedPlacement::make(camera_, pose.root, placement, obs.working);
+  // observed working pixel → level pixel (the tree's map for a "tree level" the working size)
+  frame_.map = LevelMap::make(Placement{}, obs.working, obs.working, obs, level);
   // as TreeFilter::evaluate: per level pixel, on the coarsest level's scale
   frame_.normaliser = static_cast<double>(obs.levels[0].width()) / ol.width() /
                       (static_cast<double>(ol.width()) * ol.height());
@@ -131,9 +133,9 @@ void LimbFit::skin(const Pose& pose, const std::vector<std::uint32_t>& vertices)
 
 void LimbFit::project(const std::vector<std::uint32_t>& vertices) {
   const glm::mat4 cam = camera_.camFromWorld();
-  const PinholeIntrinsics& k = camera_.intrinsics;
+  const PinholeIntrinsics& k = frame_.seen.observer.intrinsics;
   for (std::uint32_t i : vertices) {
-    const glm::vec3 c = glm::vec3(cam * glm::vec4(world_[i], 1.0f));
+    const glm::vec3 c = frame_.seen.toObserved(glm::vec3(cam * glm::vec4(world_[i], 1.0f)));
     const double z = std::max(c.z, 1.0f);
     const double u = k.fx * c.x / z + k.cx, v = k.fy * c.y / z + k.cy;
     pixels_[i] = glm::vec2(static_cast<float>(frame_.map.ax * u + frame_.map.bx + margin_x_),
@@ -222,7 +224,7 @@ double LimbFit::rasterise(const std::vector<std::uint32_t>& triangles, bool into
 }
 
 double LimbFit::distance(const Pose& pose, const Placement& placement, const Observation& obs, int level) {
-  begin(placement, obs, level);
+  begin(pose, placement, obs, level);
   skin(pose, all_vertices_);
   clearStatic();
   const double sum = rasterise(all_triangles_, true);
@@ -235,7 +237,7 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
   if (!(likelihood_sigma > 0.0)) throw std::invalid_argument("LimbFit: the likelihood's sigma must be positive");
   LimbFitResult r;
   Pose pose = start;
-  begin(placement, obs, level);
+  begin(pose, placement, obs, level);
   skin(pose, all_vertices_);
   const double inside = frame_.inside;
   // the core's static mask, once: no limb moves it
@@ -249,7 +251,9 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
   }
   const double inv_2s2 = 0.5 / (likelihood_sigma * likelihood_sigma);
   const double inv_2p2 = 0.5 / (options_.prior_sigma * options_.prior_sigma);
-  const glm::vec3 eye = camera_.centre();
+  // the observing camera's centre in the tree's world
+  const glm::vec3 eye =
+      glm::vec3(glm::inverse(camera_.camFromWorld()) * glm::vec4(frame_.seen.toCanonical(glm::vec3(0.0f)), 1.0f));
 
   // One limb: the search from where it is, and with `scan` first its upper bone all round.
   const auto fitLimb = [&](const Limb& limb, bool scan) {

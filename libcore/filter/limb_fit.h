@@ -94,11 +94,12 @@ class LimbFit {
   // The frame being fitted: the observed level and the map onto its pixels.
   struct Frame {
     const ObservedLevel* level = nullptr;
-    LevelMap map;                           // canonical pixel → level pixel
+    ObservedPlacement seen;                 // the body in the observing camera
+    LevelMap map;                           // observed working pixel → level pixel
     double normaliser = 1;                  // sum → normalised distance
     double inside = 0;                      // Σ over the observed silhouette, floored weights
   };
-  void begin(const Placement& placement, const Observation& obs, int level);
+  void begin(const Pose& pose, const Placement& placement, const Observation& obs, int level);
   void project(const std::vector<std::uint32_t>& vertices);
   // Rasterises `triangles` of the projected vertices; each pixel not yet marked (in the static
   // mask, or with this generation's stamp) is marked and its cost added.

@@ -157,6 +157,37 @@ START_TEST(test_scan_finds_a_limb_far_off) {
 }
 END_TEST
 
+// A person 1.5 m to the side of the camera's axis, seen 20° off it: the fit draws the body in
+// perspective from where the person is, as treefilter gives the joints, so the pose that cast the
+// silhouette is kept. (Drawn as the tree's centred view moved over, it was not: its limbs were
+// swung to fit that view's silhouette, which is not the one seen.)
+START_TEST(test_fits_a_body_seen_off_the_axis) {
+  const Pose truth = spreadPose();
+  Pose aside = truth;
+  aside.root.x += 1500.0f;
+  const Observation obs = observeMask(render(aside));
+  // the placement that puts the centred pose's root pixel on the seen one's
+  const glm::vec2 centred = camera().project(truth.root), seen = camera().project(aside.root);
+  const Placement placement{1.0, seen.x - centred.x, seen.y - centred.y};
+  const cv::Size working(camera().intrinsics.width, camera().intrinsics.height);
+  const auto observed = [&](const Pose& pose, Joint joint) {
+    const ObservedPlacement o = ObservedPlacement::make(camera(), pose.root, placement, working);
+    const glm::vec3 p = forwardKinematics(body().skeleton, pose).positions[index(joint)];
+    return o.observer.projectCamera(o.toObserved(camera().toCamera(p)));
+  };
+  LimbFit fit(body(), camera());
+  const Pose fitted = fit.fit(truth, placement, obs, 1, 0.005);
+  for (const Joint joint : {Joint::LEFT_HAND, Joint::RIGHT_HAND, Joint::LEFT_FOOT, Joint::RIGHT_FOOT}) {
+    // the placement reproduces the seen joints...
+    ck_assert_float_lt(glm::length(observed(truth, joint) - camera().project(
+        forwardKinematics(body().skeleton, aside).positions[index(joint)])), 0.5f);
+    // ...and the fit keeps them
+    const double off = glm::length(observed(fitted, joint) - observed(truth, joint));
+    ck_assert_msg(off < 1.5, "%s moved %.1f px", kJointNames[index(joint)].data(), off);
+  }
+}
+END_TEST
+
 START_TEST(test_rejects_bad_options) {
   LimbFitOptions bad;
   bad.prior_sigma = 0.0;
@@ -183,6 +214,7 @@ Suite* limbFitSuite() {
   tcase_add_test(tc, test_keeps_a_pose_that_fits);
   tcase_add_test(tc, test_fits_arms_hanging_by_the_body);
   tcase_add_test(tc, test_scan_finds_a_limb_far_off);
+  tcase_add_test(tc, test_fits_a_body_seen_off_the_axis);
   tcase_add_test(tc, test_rejects_bad_options);
   suite_add_tcase(s, tc);
   return s;

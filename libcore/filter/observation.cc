@@ -95,6 +95,24 @@ Observation observeMask(const cv::Mat& mask, const PyramidOptions& options) {
   return obs;
 }
 
+ObservedPlacement ObservedPlacement::make(const Camera& tree_camera, const glm::vec3& root_world,
+                                           const Placement& placement, cv::Size working) {
+  ObservedPlacement o;
+  o.root_canonical = tree_camera.toCamera(root_world);
+  const glm::vec2 root_pixel = tree_camera.projectCamera(o.root_canonical);
+  const cv::Point2d root_observed = placement.apply(cv::Point2d(root_pixel.x, root_pixel.y));
+  const double depth = o.root_canonical.z / placement.scale;
+  o.observer = tree_camera;
+  o.observer.intrinsics.width = working.width;
+  o.observer.intrinsics.height = working.height;
+  o.observer.intrinsics.cx = (working.width - 1) * 0.5f;
+  o.observer.intrinsics.cy = (working.height - 1) * 0.5f;
+  const PinholeIntrinsics& k = o.observer.intrinsics;
+  o.root_camera = glm::vec3(static_cast<float>((root_observed.x - k.cx) * depth / k.fx),
+                            static_cast<float>((root_observed.y - k.cy) * depth / k.fy), static_cast<float>(depth));
+  return o;
+}
+
 LevelMap LevelMap::make(const Placement& placement, cv::Size tree_size, cv::Size canonical,
                         const Observation& observation, int level) {
   const ObservedLevel& obs = observation.levels[level];

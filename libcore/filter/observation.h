@@ -17,6 +17,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <glm/glm.hpp>
+
+#include "render/camera.h"
 #include "silhouette/pyramid.h"
 #include "tree/span_code.h"
 
@@ -100,6 +103,23 @@ struct Placement {
   cv::Point2d apply(const cv::Point2d& canonical) const {
     return {scale * canonical.x + dx, scale * canonical.y + dy};
   }
+};
+
+/// @brief Where a pose the tree's camera sees in the canonical frame is in the observing camera,
+/// for a placement: the body s times larger is s times closer, its root where the placement
+/// puts the root's pixel. The observing camera has the tree camera's focal length, centred on the
+/// working frame. A point's position relative to the root is kept: each point is then seen in
+/// perspective from where the person is, off the axis as much as they are.
+struct ObservedPlacement {
+  Camera observer;
+  glm::vec3 root_canonical{0.0f};  ///< the root in the tree camera's frame (mm)
+  glm::vec3 root_camera{0.0f};     ///< and in the observing camera's (mm)
+  /// A point of the tree camera's frame (mm) in the observing camera's.
+  glm::vec3 toObserved(const glm::vec3& canonical) const { return root_camera + (canonical - root_canonical); }
+  /// And back.
+  glm::vec3 toCanonical(const glm::vec3& observed) const { return root_canonical + (observed - root_camera); }
+  static ObservedPlacement make(const Camera& tree_camera, const glm::vec3& root_world, const Placement& placement,
+                                cv::Size working);
 };
 
 /// @brief The affine map from a tree level's pixels (a canonical frame of `tree_size`, e.g.

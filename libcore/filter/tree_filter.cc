@@ -729,26 +729,14 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
 }
 
 void TreeFilter::fillJoints(Estimate& e, cv::Size working) const {
-  // The pose in the tree's world, seen by the tree camera: where it is in the canonical image.
+  // The pose in the tree's world, seen by the tree camera, put where the placement has it in the
+  // observing camera.
   const JointTransforms world = forwardKinematics(skeleton_, e.pose);
-  const glm::vec3 root_canonical = camera_.toCamera(world.positions[0]);
-  const glm::vec2 root_pixel = camera_.projectCamera(root_canonical);
-  // The placement moves it in the image and scales it: a body s times larger is s times closer.
-  const cv::Point2d root_observed = e.placement.apply(cv::Point2d(root_pixel.x, root_pixel.y));
-  const double depth = root_canonical.z / e.placement.scale;
-  // The observing camera: the tree camera's focal length, centred on the working frame.
-  Camera observer = camera_;
-  observer.intrinsics.width = working.width;
-  observer.intrinsics.height = working.height;
-  observer.intrinsics.cx = (working.width - 1) * 0.5f;
-  observer.intrinsics.cy = (working.height - 1) * 0.5f;
-  const PinholeIntrinsics& k = observer.intrinsics;
-  e.root_camera = glm::vec3(static_cast<float>((root_observed.x - k.cx) * depth / k.fx),
-                            static_cast<float>((root_observed.y - k.cy) * depth / k.fy),
-                            static_cast<float>(depth));
+  const ObservedPlacement seen = ObservedPlacement::make(camera_, world.positions[0], e.placement, working);
+  e.root_camera = seen.root_camera;
   for (int j = 0; j < kNumJoints; ++j) {
-    e.joints_camera[j] = e.root_camera + (camera_.toCamera(world.positions[j]) - root_canonical);
-    e.joints_working[j] = observer.projectCamera(e.joints_camera[j]);
+    e.joints_camera[j] = seen.toObserved(camera_.toCamera(world.positions[j]));
+    e.joints_working[j] = seen.observer.projectCamera(e.joints_camera[j]);
   }
   const glm::quat cam_rotation = glm::quat_cast(glm::mat3(camera_.camFromWorld()));
   e.rotations = e.pose.rotations;
