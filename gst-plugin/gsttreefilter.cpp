@@ -635,8 +635,10 @@ gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
       track->filter->setOptions (options);
       track->estimate = ready ? track->filter->step (observation, &track->hidden) :
           mocap::Estimate ();
+      /* eq. 9's hidden parts, of the tree's pose (the one the particles carry, not the fitted
+       * one: the tracking stays as it is without fit-limbs) */
       if (track->estimate.has_pose && settings.dynamics == GST_TREE_FILTER_DYNAMICS_DM2)
-        track->hidden = track->occlusion->hiddenParts (track->estimate.pose, 1,
+        track->hidden = track->occlusion->hiddenParts (track->estimate.tree_pose, 1,
             settings.occlusion_share);
       else if (!track->estimate.has_pose)
         track->hidden.fill (false);

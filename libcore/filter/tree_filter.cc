@@ -156,6 +156,7 @@ void TreeFilter::setBody(const BodyModel& body) {
 
 Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
   Estimate e = stepTree(obs, hidden_parts);
+  e.tree_pose = e.pose;
   if (!e.has_pose || !options_.fit_limbs || !limb_fit_) return e;
   LimbFitResult fit;
   const int level = std::max(0, static_cast<int>(obs.levels.size()) - 1 - options_.limb_fit.coarser);

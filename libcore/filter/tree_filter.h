@@ -106,6 +106,7 @@ struct Estimate {
   /// Canonical: root at x = z = 0 of the tree's world. The member's pose, its limbs fitted when
   /// FilterOptions::fit_limbs (and the filter has the body's mesh).
   Pose pose;
+  Pose tree_pose;                     ///< the member's pose as the tree has it (before the fit)
   Placement placement;                ///< canonical → observed working pixels
   double distance = 0.0;              ///< normalised finest-level distance of that leaf
   double confidence = 0.0;            ///< 0..1

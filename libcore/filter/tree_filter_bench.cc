@@ -214,7 +214,7 @@ int run(int argc, char** argv) {
       const Estimate e = filter.step(obs, &hidden);
       best[i] = std::min(best[i], ms(start));
       start = Clock::now();
-      hidden = e.has_pose ? occlusion.hiddenParts(e.pose) : std::array<bool, kNumBodyParts>{};
+      hidden = e.has_pose ? occlusion.hiddenParts(e.tree_pose) : std::array<bool, kNumBodyParts>{};
       occluded[i] = std::min(occluded[i], ms(start));
       checksum = checksum * 1000003ULL + e.node * 131ULL + e.member;
       if (!e.has_pose) continue;
