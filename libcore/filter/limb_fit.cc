@@ -322,16 +322,17 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
       }
     };
     if (scan) {
-      // the upper bone all round the line of sight (the limb as it is at 0); the search from the
-      // best if it beats where the limb is
+      // the upper bone turned by each of n angles round the line of sight, the rest of the limb
+      // with it (in (−π, π]: the prior's θ); the search from the best if it beats where the limb is
       const int n = options_.scan_directions;
       bool found = false;
       for (int i = 1; i < n; ++i) {
         const double around = 2.0 * M_PI * i / n;
-        const Try t = cost({around > M_PI ? around - 2.0 * M_PI : around, 0.0, 0.0, 0.0});
+        const std::array<double, 4> th = {around > M_PI ? around - 2.0 * M_PI : around, 0.0, 0.0, 0.0};
+        const Try t = cost(th);
         if (t.cost < best.cost - 1e-9) {
           best = t;
-          theta = {around > M_PI ? around - 2.0 * M_PI : around, 0.0, 0.0, 0.0};
+          theta = th;
           found = true;
         }
       }

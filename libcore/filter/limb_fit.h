@@ -2,11 +2,13 @@
 // treefilter.md, "Limb fitting"). The tree holds poses some 10° apart and only the configurations
 // of its motion data; a golf swing's arms, say, are nowhere in it. Starting from the tree's pose,
 // each arm and leg is swung, its upper and its lower bone about two axes each, while its
-// silhouette — rasterised here on the CPU from the body mesh, at an observed level — fits better
-// than the swing costs under a Gaussian prior around the tree's pose.
+// silhouette — rasterised here on the CPU from the body mesh, at an observed level, seen in
+// perspective from where the person is — fits better than the swing costs under a Gaussian prior
+// around the tree's pose.
 //
-// The cost is the likelihood's (eq. 3, on the same normalised weighted XOR as TreeFilter's
-// evaluation) plus the prior:  d²/(2σ²) + Σ θ²/(2σ_θ²).  A limb the silhouette does not show (in
+// The cost is the likelihood's (eq. 3, on the normalised weighted XOR of TreeFilter's evaluation,
+// each observed pixel weighing at least LimbFitOptions::inside_floor) plus the prior:
+// d²/(2σ²) + Σ θ²/(2σ_θ²).  A limb the silhouette does not show (in
 // front of the torso) has nothing to gain and stays where the tree put it.
 #pragma once
 
@@ -58,7 +60,8 @@ struct LimbFitOptions {
 
 /// What a fit did.
 struct LimbFitResult {
-  double distance_before = 0.0;  ///< normalised, as TreeFilter::evaluate, of the starting pose
+  /// Normalised as TreeFilter::evaluate, with the inside floor: of the starting pose
+  double distance_before = 0.0;
   double distance_after = 0.0;   ///< and of the fitted pose
   int evaluations = 0;
 };
@@ -79,8 +82,9 @@ class LimbFit {
   Pose fit(const Pose& start, const Placement& placement, const Observation& obs, int level,
            double likelihood_sigma, LimbFitResult* result = nullptr);
 
-  /// @brief The normalised distance of a pose, rasterised here (for tests: it approximates the
-  /// tree's rendered silhouettes' to within their rounding).
+  /// @brief The normalised distance of a pose, rasterised here, with the inside floor (for tests;
+  /// with a floor of 0 and the person on the camera's axis it approximates the tree's rendered
+  /// silhouettes' to within their rounding).
   double distance(const Pose& pose, const Placement& placement, const Observation& obs, int level);
 
  private:
