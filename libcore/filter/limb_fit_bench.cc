@@ -23,6 +23,7 @@
 #include "mocap/retarget.h"
 #include "render/renderer.h"
 #include "tree/pose_database.h"
+#include "util/percentile.h"
 
 using namespace mocap;
 
@@ -38,12 +39,6 @@ Pose swung(const BodyModel& body, const Camera& camera, Pose pose, Joint joint, 
   pose.rotations[index(joint)] =
       glm::normalize(glm::inverse(parent) * glm::angleAxis(angle, sight) * parent * pose.rotations[index(joint)]);
   return pose;
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
 }
 
 }  // namespace
@@ -101,7 +96,7 @@ int main(int argc, char** argv) {
       start = swung(body, camera, start, Joint::RIGHT_FORE_ARM, -0.35f);
       start = swung(body, camera, start, Joint::LEFT_UP_LEG, 0.21f);
       start = swung(body, camera, start, Joint::RIGHT_LEG, -0.25f);
-      // the placement that maps the canonical frame onto the observed one: the window's
+      // the render is the canonical frame itself: the identity placement
       const Placement placement{1.0, 0.0, 0.0};
       double best = 1e30;
       LimbFitResult r;

@@ -49,6 +49,7 @@
 #include "tree/pose_database.h"
 #include "tree/tree.h"
 #include "util/data_path.h"
+#include "util/percentile.h"
 
 using namespace mocap;
 
@@ -78,12 +79,6 @@ void observe(const Frame& frame, Observation& obs, bool reuse) {
   obs.blobs = 1;
   obs.levels.resize(frame.levels.size());
   for (std::size_t l = 0; l < frame.levels.size(); ++l) obs.levels[l].assign(frame.levels[l].mask, frame.levels[l].weight, obs.window, obs.working);
-}
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
 }
 
 }  // namespace
