@@ -41,7 +41,7 @@ bool FilterOptions::Check() const {
          lost_distance > 0.0 && lost_frames >= 1 && min_seen >= 0.0 && min_seen <= 1.0 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
          redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0 &&
          redetect_depth >= 0.0 && redetect_depth_ratio > 0.0 && redetect_turn_ahead >= redetect_turn &&
-         redetect_turning >= 0.0 && limb_fit.Check();
+         redetect_turning >= 0.0 && particle_turn > 0.0 && limb_fit.Check();
 }
 
 TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
@@ -112,6 +112,12 @@ void TreeFilter::reset() {
   had_pose_ = false;
   turn_ = 0.0;
   tracked_frames_ = 0;
+}
+
+std::vector<float> TreeFilter::particleHeadings() const {
+  std::vector<float> out;
+  for (const Particle& p : particles_) out.push_back(headingOf(p.pose.rotations[0]));
+  return out;
 }
 
 TreeFilter::Track TreeFilter::saveTrack() const {
@@ -687,11 +693,17 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
 
   particles_.clear();
   const double top_post = best.log_post;
+  // When tracking, only the members facing the best one's way (within particle_turn) are
+  // carried: one facing far round is the depth-flipped twin's side, which a light particle
+  // there would open to the next frame at the cost of its weight alone.
+  const float best_heading = headingOf(best.pose.rotations[0]);
   for (const Member* ranked_member : ranked) {
     const Member& m = *ranked_member;
     if (static_cast<int>(particles_.size()) >= options_.max_particles) break;
     const double w = std::exp(m.log_post - top_post);
     if (w < 1e-6) break;
+    if (had_prior && std::fabs(headingChange(headingOf(m.pose.rotations[0]), best_heading)) > options_.particle_turn)
+      continue;
     particles_.push_back({m.node, m.pose, m.placement, w, 0.0});
   }
   normaliseWeights(particles_);

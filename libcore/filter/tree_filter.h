@@ -48,6 +48,13 @@ struct FilterOptions {
   double turn_smoothing = 0.5;
   int max_survivors = 48;          ///< nodes kept per level
   int max_particles = 16;          ///< poses carried to the next frame (at most 64)
+  /// When tracking, the poses carried are the best members facing within this (radians) of the
+  /// best one's heading. A member facing far round — the depth-flipped twin's side, whose
+  /// silhouette is the same — carried as a light particle costs that side only the particle's
+  /// log weight in the next frame's prior instead of the heading Gaussian's tens of nats, and a
+  /// frame the track fits badly (a jump the tree lacks) then hands the track over to it
+  /// (docs/benchmarks.md, "The tree's headings"). A detection carries both sides. ≥ π: no limit.
+  double particle_turn = 1.571;  ///< 90°
   int max_prior_candidates = 480;  ///< top-level nodes evaluated when tracking, by prior
   /// Normalised finest-level distance above which the person is not where any pose of the tree
   /// fits: after `lost_frames` such frames the state is lost.
@@ -132,6 +139,9 @@ class TreeFilter {
   /// @brief The tree body's mesh, for fitting the estimate's limbs (FilterOptions::fit_limbs);
   /// copied. Without it the estimate is the tree's pose.
   void setBody(const BodyModel& body);
+
+  /// @brief The headings (radians, headingOf) of the poses carried to the next frame, best first.
+  std::vector<float> particleHeadings() const;
 
   /// @brief One frame. `hidden_parts` (DM2) are the parts the previous estimate hides — the
   /// caller renders its part-ID image — or null.

@@ -271,6 +271,47 @@ START_TEST(test_redetection_not_taken_leaves_the_track_alone) {
 }
 END_TEST
 
+// A detection carries both ways a silhouette may face (a leaf holds poses facing the camera
+// and away from it); once tracking, the particles carried face the estimate's way only
+// (FilterOptions::particle_turn): a light particle on the far side would let a frame that fits
+// the track badly hand it to the depth-flipped twin.
+START_TEST(test_tracked_particles_face_the_estimates_way) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  const TreeLevel& leaves = f.tree.level(f.tree.levelCount() - 1);
+  FilterOptions unlimited;
+  unlimited.particle_turn = 4.0;  // beyond π: every member may be carried
+  int far_detected = 0, far_unlimited = 0, far_tracked = 0, frames = 0;
+  for (std::uint32_t i = 0; i < leaves.node_count; i += leaves.node_count / 30) {
+    const Pose pose = f.tree.pose(leaves.first_node + i);
+    const Observation obs = observeMask(render(pose, renderer));
+    TreeFilter limited(f.tree, f.body.skeleton, FilterOptions{}), open(f.tree, f.body.skeleton, unlimited);
+    auto far = [](const TreeFilter& filter, const Estimate& e) {
+      int n = 0;
+      const double facing = headingOf(e.pose.rotations[0]);
+      for (const float h : filter.particleHeadings()) n += std::fabs(std::remainder(h - facing, 2.0 * M_PI)) > 1.571;
+      return n;
+    };
+    Estimate e = limited.step(obs);
+    const Estimate eo = open.step(obs);
+    if (!e.has_pose || !eo.has_pose) continue;
+    far_detected += far(limited, e) > 0;
+    for (int k = 0; k < 3; ++k) {
+      e = limited.step(obs);
+      const Estimate o = open.step(obs);
+      ck_assert(e.has_pose && o.has_pose);
+      far_tracked += far(limited, e);
+      far_unlimited += far(open, o) > 0;
+      ++frames;
+    }
+  }
+  ck_assert_int_gt(frames, 60);
+  ck_assert_int_gt(far_detected, 0);   // the situation arises: detections carry both sides
+  ck_assert_int_gt(far_unlimited, 0);  // and, without the limit, tracked frames keep them
+  ck_assert_int_eq(far_tracked, 0);
+}
+END_TEST
+
 namespace {
 
 // A person standing (131_01 at 0.5 s) at the tree's canonical placement.
@@ -376,6 +417,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_test(tc, test_no_confident_pose_for_a_non_person);
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
   tcase_add_test(tc, test_redetection_not_taken_leaves_the_track_alone);
+  tcase_add_test(tc, test_tracked_particles_face_the_estimates_way);
   tcase_add_test(tc, test_follows_a_person_the_frame_cuts);
   tcase_add_test(tc, test_follows_a_person_leaving_by_the_side);
   suite_add_tcase(s, tc);
