@@ -41,7 +41,7 @@ bool FilterOptions::Check() const {
          lost_distance > 0.0 && lost_frames >= 1 && min_seen >= 0.0 && min_seen <= 1.0 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
          redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0 &&
          redetect_depth >= 0.0 && redetect_depth_ratio > 0.0 && redetect_turn_ahead >= redetect_turn &&
-         redetect_turning >= 0.0 && particle_turn > 0.0 && limb_fit.Check();
+         redetect_turning >= 0.0 && particle_turn > 0.0 && likelihood_relax >= 0.0 && relax_from >= 0.0 && limb_fit.Check();
 }
 
 TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
@@ -121,7 +121,7 @@ std::vector<float> TreeFilter::particleHeadings() const {
 }
 
 TreeFilter::Track TreeFilter::saveTrack() const {
-  return {particles_, rotations_, log_weights_, scale_, turn_, last_heading_, bad_frames_, had_pose_};
+  return {particles_, rotations_, log_weights_, scale_, turn_, last_heading_, last_distance_, bad_frames_, had_pose_};
 }
 
 void TreeFilter::restoreTrack(const Track& t) {
@@ -131,6 +131,7 @@ void TreeFilter::restoreTrack(const Track& t) {
   scale_ = t.scale;
   turn_ = t.turn;
   last_heading_ = t.last_heading;
+  last_distance_ = t.last_distance;
   bad_frames_ = t.bad_frames;
   had_pose_ = t.had_pose;
 }
@@ -496,7 +497,7 @@ void TreeFilter::prune(std::vector<Candidate>& candidates, const Observation& ob
   // weight of a mismatch. Keep the nodes whose optimistic bound still reaches the best, up to
   // max_survivors.
   const double best = candidates.front().log_post;
-  const double sigma = options_.likelihood_sigma;
+  const double sigma = frame_sigma_;
   const TreeLevel& tl = tree_.level(level);
   const ObservedLevel& ol = obs.levels[level];
   const double mean_weight = ol.area() > 0 ? ol.insideSum() / ol.area() : 1.0;
@@ -595,7 +596,11 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
         static_cast<float>(root * root + options_.heading_quantum * options_.heading_quantum);
     for (std::size_t h = kNumBodyParts + 1; h < frame_sigma2_.size(); ++h) frame_sigma2_[h] = 1.0f;  // padding
   }
-  const double inv_2s2 = 0.5 / (options_.likelihood_sigma * options_.likelihood_sigma);
+  // eq. 3's σ, relaxed when tracking after a frame that nothing fitted well
+  frame_sigma_ = options_.likelihood_sigma;
+  if (had_prior)
+    frame_sigma_ = std::max(frame_sigma_, options_.likelihood_relax * (last_distance_ - options_.relax_from));
+  const double inv_2s2 = 0.5 / (frame_sigma_ * frame_sigma_);
 
   // Level 0: every node when there is no prior (detection), else the nodes the prior favours.
   std::vector<Candidate> candidates;
@@ -673,6 +678,7 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
   best.placement = refine(best.node, best.placement, obs, finest, best.distance);
   evaluated += 40;
 
+  last_distance_ = best.distance;
   const bool fits = best.distance <= options_.lost_distance;
   bad_frames_ = fits ? 0 : bad_frames_ + 1;
   // Too little of the body in view (a person almost out of the picture: the silhouette much

@@ -55,6 +55,15 @@ struct FilterOptions {
   /// frame the track fits badly (a jump the tree lacks) then hands the track over to it
   /// (docs/benchmarks.md, "The tree's headings"). A detection carries both sides. ≥ π: no limit.
   double particle_turn = 1.571;  ///< 90°
+  /// When tracking after a frame whose best distance d was above `relax_from`, the likelihood's
+  /// σ is at least likelihood_relax · (d − relax_from). When every pose of the tree fits badly
+  /// (a jump, a swing the tree lacks), the differences between bad fits are the tree's gaps more
+  /// than evidence; at eq. 3's σ they reach tens of nats, outweigh the dynamics, and the
+  /// depth-flipped twin, which happens to fill the gap better, takes the track
+  /// (docs/benchmarks.md, "The likelihood when nothing fits"). It acts from d = 0.03; a track
+  /// lagging a quick move fits up to ~0.023 and keeps eq. 3's σ, which pulls it on. 0: never.
+  double likelihood_relax = 0.5;
+  double relax_from = 0.02;
   int max_prior_candidates = 480;  ///< top-level nodes evaluated when tracking, by prior
   /// Normalised finest-level distance above which the person is not where any pose of the tree
   /// fits: after `lost_frames` such frames the state is lost.
@@ -180,7 +189,7 @@ class TreeFilter {
     std::vector<Particle> particles;
     std::vector<std::array<float, 64>> rotations;
     std::array<float, 64> log_weights;
-    double scale, turn, last_heading;
+    double scale, turn, last_heading, last_distance;
     int bad_frames;
     bool had_pose;
   };
@@ -244,6 +253,8 @@ class TreeFilter {
   std::array<float, 3> log_floors_{};  // log(1 − part floor), log(part floor), log(prior floor)
   std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
   double last_heading_ = 0.0;
+  double last_distance_ = 0.0;  // the last estimate's finest-level distance
+  double frame_sigma_ = 0.0;    // this frame's σ of the likelihood (likelihood_relax)
   std::unique_ptr<BodyModel> body_;     // for the limb fit (setBody)
   std::unique_ptr<LimbFit> limb_fit_;
   long tracked_frames_ = 0;  // frames tracked, for redetect_interval

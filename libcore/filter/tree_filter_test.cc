@@ -312,6 +312,52 @@ START_TEST(test_tracked_particles_face_the_estimates_way) {
 }
 END_TEST
 
+// After a frame that fitted badly (distance d), the likelihood's σ is at least
+// FilterOptions::likelihood_relax · (d − relax_from): the differences between bad fits are the tree's gaps more
+// than evidence, and at eq. 3's σ they outweigh the dynamics. Checked against the filter without
+// the rule given that σ by hand, frame by frame, on poses carrying a bag no pose of the tree has.
+START_TEST(test_likelihood_relaxed_after_a_bad_fit) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  const TreeLevel& leaves = f.tree.level(f.tree.levelCount() - 1);
+  const FilterOptions options;
+  FilterOptions strict = options;
+  strict.likelihood_relax = 0.0;
+  int relaxed_frames = 0, changed = 0;
+  for (std::uint32_t i = 0; i < leaves.node_count; i += leaves.node_count / 20) {
+    const Pose pose = f.tree.pose(leaves.first_node + i);
+    cv::Mat clean = render(pose, renderer);
+    cv::Mat bag = clean.clone();  // something carried
+    const glm::vec2 hand = project(pose)[index(Joint::RIGHT_HAND)];
+    cv::rectangle(bag, cv::Rect(static_cast<int>(hand.x) - 12, static_cast<int>(hand.y), 24, 24), 255, cv::FILLED);
+    TreeFilter relaxed(f.tree, f.body.skeleton, options), by_hand(f.tree, f.body.skeleton, strict),
+        plain(f.tree, f.body.skeleton, strict);
+    double last = 0.0;
+    bool tracking = false;
+    for (const cv::Mat* frame : {&clean, &clean, &bag, &bag, &bag, &clean, &clean}) {
+      const Observation obs = observeMask(*frame);
+      FilterOptions o = strict;
+      if (tracking)
+        o.likelihood_sigma = std::max(options.likelihood_sigma, options.likelihood_relax * (last - options.relax_from));
+      by_hand.setOptions(o);
+      relaxed_frames += o.likelihood_sigma > options.likelihood_sigma;
+      const Estimate a = relaxed.step(obs), b = by_hand.step(obs), c = plain.step(obs);
+      ck_assert(a.has_pose == b.has_pose);
+      if (!a.has_pose) break;
+      ck_assert_uint_eq(a.node, b.node);
+      ck_assert_uint_eq(a.member, b.member);
+      ck_assert_double_eq(a.distance, b.distance);
+      ck_assert_double_eq(a.confidence, b.confidence);
+      changed += a.node != c.node || a.member != c.member || a.confidence != c.confidence;
+      last = a.distance;
+      tracking = true;
+    }
+  }
+  ck_assert_int_gt(relaxed_frames, 3);  // the bag makes some frames fit badly
+  ck_assert_int_gt(changed, 0);         // and there the rule changes the outcome
+}
+END_TEST
+
 namespace {
 
 // A person standing (131_01 at 0.5 s) at the tree's canonical placement.
@@ -418,6 +464,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
   tcase_add_test(tc, test_redetection_not_taken_leaves_the_track_alone);
   tcase_add_test(tc, test_tracked_particles_face_the_estimates_way);
+  tcase_add_test(tc, test_likelihood_relaxed_after_a_bad_fit);
   tcase_add_test(tc, test_follows_a_person_the_frame_cuts);
   tcase_add_test(tc, test_follows_a_person_leaving_by_the_side);
   suite_add_tcase(s, tc);
