@@ -63,7 +63,7 @@ struct FilterOptions {
   /// (docs/benchmarks.md, "The likelihood when nothing fits"). It acts from d = 0.03; a track
   /// lagging a quick move fits up to ~0.023 and keeps eq. 3's σ, which pulls it on. 0: never.
   double likelihood_relax = 0.5;
-  double relax_from = 0.02;
+  double relax_from = 0.02;  ///< normalised finest-level distance
   int max_prior_candidates = 480;  ///< top-level nodes evaluated when tracking, by prior
   /// Normalised finest-level distance above which the person is not where any pose of the tree
   /// fits: after `lost_frames` such frames the state is lost.

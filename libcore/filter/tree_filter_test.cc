@@ -313,9 +313,10 @@ START_TEST(test_tracked_particles_face_the_estimates_way) {
 END_TEST
 
 // After a frame that fitted badly (distance d), the likelihood's σ is at least
-// FilterOptions::likelihood_relax · (d − relax_from): the differences between bad fits are the tree's gaps more
-// than evidence, and at eq. 3's σ they outweigh the dynamics. Checked against the filter without
-// the rule given that σ by hand, frame by frame, on poses carrying a bag no pose of the tree has.
+// FilterOptions::likelihood_relax · (d − relax_from): the differences between bad fits are the
+// tree's gaps more than evidence, and at eq. 3's σ they outweigh the dynamics. Checked against
+// the filter without the rule given that σ by hand, frame by frame, on poses carrying a bag no
+// pose of the tree has.
 START_TEST(test_likelihood_relaxed_after_a_bad_fit) {
   Fixture& f = fixture();
   Renderer renderer;
