@@ -488,7 +488,7 @@ double TreeFilter::detectionPrior(float heading) const {
   return -0.5 * h * h / (options_.facing_sigma * options_.facing_sigma);
 }
 
-void TreeFilter::prune(std::vector<Candidate>& candidates, const Observation& obs, int level) const {
+void TreeFilter::prune(std::vector<Candidate>& candidates, const Observation& obs, int level, double sigma) const {
   if (candidates.empty()) return;
   std::sort(candidates.begin(), candidates.end(),
             [](const Candidate& a, const Candidate& b) { return a.log_post > b.log_post; });
@@ -497,7 +497,6 @@ void TreeFilter::prune(std::vector<Candidate>& candidates, const Observation& ob
   // weight of a mismatch. Keep the nodes whose optimistic bound still reaches the best, up to
   // max_survivors.
   const double best = candidates.front().log_post;
-  const double sigma = frame_sigma_;
   const TreeLevel& tl = tree_.level(level);
   const ObservedLevel& ol = obs.levels[level];
   const double mean_weight = ol.area() > 0 ? ol.insideSum() / ol.area() : 1.0;
@@ -597,10 +596,10 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
     for (std::size_t h = kNumBodyParts + 1; h < frame_sigma2_.size(); ++h) frame_sigma2_[h] = 1.0f;  // padding
   }
   // eq. 3's σ, relaxed when tracking after a frame that nothing fitted well
-  frame_sigma_ = options_.likelihood_sigma;
-  if (had_prior)
-    frame_sigma_ = std::max(frame_sigma_, options_.likelihood_relax * (last_distance_ - options_.relax_from));
-  const double inv_2s2 = 0.5 / (frame_sigma_ * frame_sigma_);
+  const double sigma =
+      had_prior ? std::max(options_.likelihood_sigma, options_.likelihood_relax * (last_distance_ - options_.relax_from))
+                : options_.likelihood_sigma;
+  const double inv_2s2 = 0.5 / (sigma * sigma);
 
   // Level 0: every node when there is no prior (detection), else the nodes the prior favours.
   std::vector<Candidate> candidates;
@@ -645,7 +644,7 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
     }
     candidates.resize(kept);
     if (candidates.empty()) break;
-    if (level < levels - 1) prune(candidates, obs, level);
+    if (level < levels - 1) prune(candidates, obs, level, sigma);
   }
 
   if (candidates.empty()) {
@@ -718,14 +717,13 @@ Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, k
   // motion that the first-order model of eq. 8 is extended for, because a silhouette turning
   // one way looks like one turning the other, and without it the track drifts back to facing
   // the camera (docs/elements/treefilter.md).
-  const float heading = headingOf(best.pose.rotations[0]);
   if (had_prior && options_.turn_smoothing > 0.0) {
-    const double change = headingChange(heading, last_heading_);
+    const double change = headingChange(best_heading, last_heading_);
     turn_ = std::clamp((1.0 - options_.turn_smoothing) * turn_ + options_.turn_smoothing * change, -0.35, 0.35);
   } else {
     turn_ = 0.0;
   }
-  last_heading_ = heading;
+  last_heading_ = best_heading;
   if (turn_ != 0.0) {
     const glm::quat turn = glm::angleAxis(static_cast<float>(turn_), glm::vec3(0.0f, 1.0f, 0.0f));
     for (Particle& p : particles_) p.pose.rotations[0] = glm::normalize(turn * p.pose.rotations[0]);

@@ -224,7 +224,8 @@ class TreeFilter {
   // Copies the particles' joint rotations into rotations_, for logPrior.
   void gatherRotations();
   double detectionPrior(float heading) const;
-  void prune(std::vector<Candidate>& candidates, const Observation& obs, int level) const;
+  // `sigma`: the frame's σ of the likelihood (FilterOptions::likelihood_relax).
+  void prune(std::vector<Candidate>& candidates, const Observation& obs, int level, double sigma) const;
   Placement refine(std::uint32_t node, Placement placement, const Observation& obs, int level,
                    double& distance) const;
   void fillJoints(Estimate& estimate, cv::Size working) const;
@@ -254,7 +255,6 @@ class TreeFilter {
   std::array<float, 64> log_weights_{};               // the particles' log weights, for logPrior
   double last_heading_ = 0.0;
   double last_distance_ = 0.0;  // the last estimate's finest-level distance
-  double frame_sigma_ = 0.0;    // this frame's σ of the likelihood (likelihood_relax)
   std::unique_ptr<BodyModel> body_;     // for the limb fit (setBody)
   std::unique_ptr<LimbFit> limb_fit_;
   long tracked_frames_ = 0;  // frames tracked, for redetect_interval
