@@ -555,6 +555,15 @@ Placement TreeFilter::refine(std::uint32_t node, Placement placement, const Obse
   return placement;
 }
 
+double TreeFilter::fitDistance(std::uint32_t node, const Observation& obs, bool refined) const {
+  const int finest = tree_.levelCount() - 1;
+  const Placement placement = align(node, obs, finest);
+  if (!refined) return evaluate(node, placement, obs, finest);
+  double distance = 0.0;
+  refine(node, placement, obs, finest, distance);
+  return distance;
+}
+
 Estimate TreeFilter::filterStep(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts,
                                 const float* window_center) {
   Estimate estimate;

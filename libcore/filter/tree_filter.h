@@ -152,6 +152,12 @@ class TreeFilter {
   /// @brief The headings (radians, headingOf) of the poses carried to the next frame, best first.
   std::vector<float> particleHeadings() const;
 
+  /// @brief How well leaf `node`'s silhouette fits the observation at its best placement: the
+  /// normalised finest-level distance the estimate's `distance` is, for any leaf (diagnostics,
+  /// tree_filter_bench --floor). Placed as step() places a candidate, at the tracked scale, and
+  /// with `refined` the placement searched as the estimate's is.
+  double fitDistance(std::uint32_t node, const Observation& observation, bool refined = true) const;
+
   /// @brief One frame. `hidden_parts` (DM2) are the parts the previous estimate hides — the
   /// caller renders its part-ID image — or null.
   Estimate step(const Observation& observation,

@@ -12,7 +12,17 @@
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
 //                     [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W]
 //                     [--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N]
-//                     [--seed N] [--trace FILE]
+//                     [--seed N] [--trace FILE] [--floor]
+//
+// --floor (with one run) also prints what the tree allows on the clip, the errors as poseeval
+// measures them: each frame, the leaf member nearest to the truth in 3D (the joints after
+// aligning the roots) and in the image (the member put at the truth's root), the 3D error of
+// the member nearest in the image — a tracker whose 2D error were the tree's least — and how
+// well that member's leaf fits the silhouette against the estimate's: where it fits better, the
+// search missed it; where worse, the silhouette prefers a pose further from the truth. And the
+// estimate's 3D error joint by joint. Then the silhouettes: the whole tree's best-fitting leaf
+// (every leaf placed), and the truth's own pose drawn from the tree body's mesh, against the
+// estimate's. About 0.2 s a frame.
 //
 // --from N starts tracking at the clip's frame N (a detection there), not at its first; --seed
 // seeds the scene's noise (default 3).
@@ -24,6 +34,7 @@
 // roots' x and depth in the camera's frame (mm), and the move recogniser's arm features (how far
 // out to the side and forward each wrist is, in arm lengths).
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <chrono>
 #include <cstdio>
@@ -38,6 +49,8 @@
 #include "background/background_model.h"
 #include "background/silhouette_mask.h"
 #include "body/body_model.h"
+#include "filter/evaluation.h"
+#include "filter/limb_fit.h"
 #include "filter/observation.h"
 #include "gesture/features.h"
 #include "filter/occlusion.h"
@@ -67,7 +80,175 @@ struct Frame {
   glm::quat truth_root{1.0f, 0.0f, 0.0f, 0.0f};  // the root's rotation in the world
   glm::vec3 truth_position{0.0f};                 // the root's position in the camera's frame
   std::array<glm::vec3, kNumJoints> truth_joints{};  // mm, camera frame
+  std::array<glm::vec3, kNumJoints> truth_world{};   // mm, world frame
+  Pose truth_pose;                                   // world frame
 };
+
+// --floor: every leaf member of the tree, its joints that poseeval measures relative to the root
+// (world frame, at the member's heading).
+struct TreeMembers {
+  std::vector<std::uint32_t> node;
+  std::vector<glm::vec3> joints;  // evaluatedJoints().size() a member
+};
+
+TreeMembers leafMembers(const Tree& tree, const RestSkeleton& skeleton) {
+  TreeMembers m;
+  const TreeLevel& leaves = tree.level(tree.levelCount() - 1);
+  for (std::uint32_t n = leaves.first_node; n < leaves.first_node + leaves.node_count; ++n) {
+    for (std::uint32_t i = 0; i < tree.memberCount(n); ++i) {
+      const JointTransforms world = forwardKinematics(skeleton, tree.memberPose(n, i));
+      for (int j : evaluatedJoints()) m.joints.push_back(world.positions[j] - world.positions[0]);
+      m.node.push_back(n);
+    }
+  }
+  return m;
+}
+
+// The mean distance of poseeval's joints relative to the root, mm.
+double rootAlignedError(const glm::vec3* joints, const Frame& frame) {
+  double sum = 0.0;
+  const std::vector<int>& evaluated = evaluatedJoints();
+  for (std::size_t k = 0; k < evaluated.size(); ++k)
+    sum += glm::length(joints[k] - (frame.truth_world[evaluated[k]] - frame.truth_world[0]));
+  return sum / static_cast<double>(evaluated.size());
+}
+
+struct FloorFrame {
+  double err3d_mm = 1e30;      // the member nearest in 3D
+  double err2d_px = 1e30;      // the member nearest in the image
+  double err3d_of_2d_mm = 0.0; // the 3D error of the member nearest in the image
+  std::size_t nearest_2d = 0;
+};
+
+FloorFrame treeFloor(const TreeMembers& members, const Frame& frame, const Camera& camera) {
+  const std::vector<int>& evaluated = evaluatedJoints();
+  const std::size_t n = evaluated.size();
+  FloorFrame best;
+  for (std::size_t m = 0; m < members.node.size(); ++m) {
+    const glm::vec3* r = &members.joints[m * n];
+    const double e3 = rootAlignedError(r, frame);
+    double e2 = 0.0;
+    for (std::size_t k = 0; k < n; ++k)
+      e2 += glm::length(camera.project(frame.truth_world[0] + r[k]) - frame.truth[evaluated[k]]);
+    e2 /= static_cast<double>(n);
+    best.err3d_mm = std::min(best.err3d_mm, e3);
+    if (e2 < best.err2d_px) {
+      best.err2d_px = e2;
+      best.err3d_of_2d_mm = e3;
+      best.nearest_2d = m;
+    }
+  }
+  return best;
+}
+
+// What --floor adds up over the posed frames.
+struct FloorSums {
+  int frames = 0, nearest_fits_better = 0, best_leaf_fits_better = 0, truth_fits_worse = 0;
+  double tracked_2d = 0, tracked_3d = 0, turned_3d = 0, heading_off_deg = 0;
+  double floor_3d = 0, floor_2d = 0, floor_3d_of_2d = 0;
+  double tracked_distance = 0, nearest_distance = 0, best_leaf_distance = 0, best_leaf_2d = 0;
+  double drawn_estimate = 0, drawn_truth = 0;
+  std::array<double, kNumJoints> joint_3d{};
+};
+
+// The least distance of a pose's silhouette, drawn by `fit` at the finest level, over
+// placements near `start` (the search TreeFilter's refine makes, from coarser steps).
+double drawnDistance(LimbFit& fit, const Pose& pose, Placement placement, const Observation& obs) {
+  const int level = static_cast<int>(obs.levels.size()) - 1;
+  double distance = fit.distance(pose, placement, obs, level);
+  for (double step : {4.0, 2.0, 1.0, 0.5}) {
+    for (bool improved = true; improved;) {
+      improved = false;
+      const Placement b = placement;
+      const Placement tries[] = {{b.scale, b.dx + step, b.dy}, {b.scale, b.dx - step, b.dy},
+                                 {b.scale, b.dx, b.dy + step}, {b.scale, b.dx, b.dy - step},
+                                 {b.scale * (1 + 0.01 * step), b.dx, b.dy}, {b.scale * (1 - 0.01 * step), b.dx, b.dy}};
+      for (const Placement& t : tries) {
+        const double d = fit.distance(pose, t, obs, level);
+        if (d < distance - 1e-9) {
+          distance = d;
+          placement = t;
+          improved = true;
+        }
+      }
+    }
+  }
+  return distance;
+}
+
+void addFloorFrame(const Estimate& e, const Frame& frame, const Observation& obs, const TreeFilter& filter,
+                   const Tree& tree, const TreeMembers& members, const RestSkeleton& skeleton, const Camera& camera,
+                   LimbFit& fit, FloorSums& fs) {
+  const std::vector<int>& evaluated = evaluatedJoints();
+  JointSet estimate, truth;
+  estimate.camera = e.joints_camera;
+  estimate.image = e.joints_working;
+  truth.camera = frame.truth_joints;
+  truth.image = frame.truth;
+  estimate.width = truth.width = static_cast<float>(frame.working.width);
+  const FrameAccuracy a = frameAccuracy(estimate, truth);
+  ++fs.frames;
+  fs.tracked_2d += a.err2d_px;
+  fs.tracked_3d += a.mpjpe_mm;
+  for (int j : evaluated)
+    fs.joint_3d[j] += glm::length((e.joints_camera[j] - e.joints_camera[0]) - (frame.truth_joints[j] - frame.truth_joints[0]));
+  // the estimate in the world frame turned about the vertical to the truth's heading
+  const JointTransforms world = forwardKinematics(skeleton, e.pose);
+  const float off = headingOf(frame.truth_root) - headingOf(e.pose.rotations[0]);
+  const glm::quat turn = glm::angleAxis(off, glm::vec3(0.0f, 1.0f, 0.0f));
+  std::vector<glm::vec3> turned;
+  for (int j : evaluated) turned.push_back(turn * (world.positions[j] - world.positions[0]));
+  fs.turned_3d += rootAlignedError(turned.data(), frame);
+  fs.heading_off_deg += std::abs(glm::degrees(std::remainder(off, glm::two_pi<float>())));
+
+  const FloorFrame f = treeFloor(members, frame, camera);
+  fs.floor_3d += f.err3d_mm;
+  fs.floor_2d += f.err2d_px;
+  fs.floor_3d_of_2d += f.err3d_of_2d_mm;
+  const double nearest_distance = filter.fitDistance(members.node[f.nearest_2d], obs);
+  fs.tracked_distance += e.distance;
+  fs.nearest_distance += nearest_distance;
+  fs.nearest_fits_better += nearest_distance < e.distance;
+
+  // The whole tree's best-fitting leaf: every leaf placed, the 30 best refined.
+  const TreeLevel& leaves = tree.level(tree.levelCount() - 1);
+  std::vector<std::pair<double, std::uint32_t>> fits;
+  for (std::uint32_t n = leaves.first_node; n < leaves.first_node + leaves.node_count; ++n)
+    fits.emplace_back(filter.fitDistance(n, obs, false), n);
+  const std::size_t refined = std::min<std::size_t>(30, fits.size());
+  std::partial_sort(fits.begin(), fits.begin() + static_cast<std::ptrdiff_t>(refined), fits.end());
+  double best_distance = 1e30;
+  std::uint32_t best_leaf = 0;
+  for (std::size_t q = 0; q < refined; ++q) {
+    const double d = filter.fitDistance(fits[q].second, obs);
+    if (d < best_distance) {
+      best_distance = d;
+      best_leaf = fits[q].second;
+    }
+  }
+  double best_leaf_2d = 1e30;  // its member nearest in the image
+  for (std::size_t m = 0; m < members.node.size(); ++m) {
+    if (members.node[m] != best_leaf) continue;
+    const glm::vec3* r = &members.joints[m * evaluated.size()];
+    double e2 = 0.0;
+    for (std::size_t k = 0; k < evaluated.size(); ++k)
+      e2 += glm::length(camera.project(frame.truth_world[0] + r[k]) - frame.truth[evaluated[k]]);
+    best_leaf_2d = std::min(best_leaf_2d, e2 / static_cast<double>(evaluated.size()));
+  }
+  fs.best_leaf_distance += best_distance;
+  fs.best_leaf_2d += best_leaf_2d;
+  fs.best_leaf_fits_better += best_distance < e.distance - 1e-9;
+
+  // The estimate's pose and the truth's own, drawn from the tree body's mesh: does the silhouette
+  // prefer the truth?
+  Pose truth_pose = frame.truth_pose;
+  truth_pose.root.x = truth_pose.root.z = 0.0f;  // where the tree's poses stand
+  const double drawn_estimate = drawnDistance(fit, e.pose, e.placement, obs);
+  const double drawn_truth = drawnDistance(fit, truth_pose, e.placement, obs);
+  fs.drawn_estimate += drawn_estimate;
+  fs.drawn_truth += drawn_truth;
+  fs.truth_fits_worse += drawn_truth > drawn_estimate;
+}
 
 // The observation of a frame as treefilter makes it from the metas: into `obs`, whose memory
 // the last frame's levels leave (reuse), or afresh.
@@ -90,6 +271,7 @@ int run(int argc, char** argv) {
   double distance = 6000.0;
   FilterOptions filter_options;
   std::string trace_path;
+  bool floor = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -109,12 +291,13 @@ int run(int argc, char** argv) {
     else if (a == "--prior-floor" && has_value) filter_options.prior_floor = std::atof(argv[++i]);
     else if (a == "--part-floor" && has_value) filter_options.part_floor = std::atof(argv[++i]);
     else if (a == "--fit-limbs") filter_options.fit_limbs = true;
+    else if (a == "--floor") floor = true;
     else {
       const bool help = a == "--help" || a == "-h";
       std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
                    "[--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N] [--seed N] "
-                   "[--trace FILE] [--fit-limbs]\n", argv[0]);
+                   "[--trace FILE] [--fit-limbs] [--floor]\n", argv[0]);
       return help ? 0 : 2;
     }
   }
@@ -172,6 +355,8 @@ int run(int argc, char** argv) {
     frame.truth_root = truth.pose.rotations[0];
     frame.truth_position = truth.root_camera;
     frame.truth_joints = truth.joints_camera;
+    frame.truth_world = truth.world.positions;
+    frame.truth_pose = truth.pose;
     clip.push_back(std::move(frame));
   }
   std::printf("tree %s: %u nodes; %zu frames of %s, the first %d not timed, best of %d runs\n",
@@ -185,6 +370,12 @@ int run(int argc, char** argv) {
   int evaluated = 0, posed = 0;
   OcclusionTest occlusion(body, tree.camera());
   std::string trace;
+  if (floor) repeat = 1;
+  const TreeMembers members = floor ? leafMembers(tree, body.skeleton) : TreeMembers();
+  FloorSums fs;
+  LimbFitOptions drawn;
+  drawn.inside_floor = 0.0;  // the likelihood's weights, as the tree's search has them
+  LimbFit fit(body, tree.camera(), drawn);
   for (int r = 0; r < repeat; ++r) {
     trace = "frame,err2d_px,err2d_swapped_px,truth_heading_deg,estimate_heading_deg,node,member,truth_x_mm,truth_z_mm,"
             "estimate_x_mm,estimate_z_mm,truth_out_left,truth_out_right,estimate_out_left,estimate_out_right,"
@@ -222,6 +413,7 @@ int run(int argc, char** argv) {
       }
       error += sum / kNumJoints;
       error_swapped += std::min(sum, swapped) / kNumJoints;
+      if (floor) addFloorFrame(e, clip[i], obs, filter, tree, members, body.skeleton, camera, fit, fs);
       // the move recogniser's arm features (gesture/features.h), each pose by its own dimensions
       const glm::vec3 up(0.0f, -1.0f, 0.0f);
       const PoseFeatures t = poseFeatures(clip[i].truth_joints, measureBody(clip[i].truth_joints), up);
@@ -256,6 +448,25 @@ int run(int argc, char** argv) {
               checksum);
   std::printf("mean 2D error, each frame against the truth or its left-right swap, whichever is nearer (the "
               "silhouette's depth-flipped twin): %.3f px\n", posed ? error_swapped / posed : 0.0);
+  if (floor) {
+    const double k = std::max(1, fs.frames);
+    std::printf("--floor, over the %d posed frames, poseeval's joints (2D px at 320 wide, 3D mm after aligning the "
+                "roots), %zu leaf members:\n", fs.frames, members.node.size());
+    std::printf("  the estimate: 2D %.2f px, 3D %.1f mm; turned to the truth's heading %.1f mm (it is %.1f deg off)\n",
+                fs.tracked_2d / k, fs.tracked_3d / k, fs.turned_3d / k, fs.heading_off_deg / k);
+    std::printf("  the member nearest in 3D: %.1f mm\n", fs.floor_3d / k);
+    std::printf("  the member nearest in the image: 2D %.2f px, 3D %.1f mm\n", fs.floor_2d / k, fs.floor_3d_of_2d / k);
+    std::printf("  silhouette distance (the tree's leaves, as the search has it): the estimate's %.4f; the leaf of the "
+                "member nearest in the image %.4f, better in %d frames; the whole tree's best leaf %.4f, better in %d "
+                "frames, its member nearest in the image 2D %.2f px\n", fs.tracked_distance / k, fs.nearest_distance / k,
+                fs.nearest_fits_better, fs.best_leaf_distance / k, fs.best_leaf_fits_better, fs.best_leaf_2d / k);
+    std::printf("  silhouette distance (the tree body's mesh drawn): the estimate's pose %.4f, the truth's own pose "
+                "%.4f, worse in %d frames\n", fs.drawn_estimate / k, fs.drawn_truth / k, fs.truth_fits_worse);
+    std::printf("  the estimate's 3D error by joint (mm):");
+    for (int j : evaluatedJoints())
+      std::printf(" %s %.0f", std::string(kJointNames[j]).c_str(), fs.joint_3d[j] / k);
+    std::printf("\n");
+  }
   if (!trace_path.empty()) {
     std::FILE* f = std::fopen(trace_path.c_str(), "w");
     if (!f || std::fputs(trace.c_str(), f) < 0 || std::fclose(f) != 0) {

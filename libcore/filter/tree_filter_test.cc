@@ -124,6 +124,41 @@ START_TEST(test_detection_finds_the_trees_own_poses) {
 }
 END_TEST
 
+// fitDistance, the benchmarks' view of how well any leaf fits: a leaf's own pose fits its
+// silhouette better than other leaves do, the refined placement is never worse than the aligned
+// one, and for the estimate's leaf it is the estimate's distance.
+START_TEST(test_fit_distance_of_any_leaf) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  const TreeLevel& leaves = f.tree.level(f.tree.levelCount() - 1);
+  int checked = 0, refined_better = 0;
+  for (std::uint32_t i = 0; i < leaves.node_count; i += leaves.node_count / 6) {
+    const std::uint32_t node = leaves.first_node + i;
+    const Observation obs = observeMask(render(f.tree.pose(node), renderer, 300.0f, 200.0f));
+    TreeFilter filter(f.tree, f.body.skeleton, FilterOptions{});
+    const Estimate e = filter.step(obs);
+    ck_assert(e.has_pose);
+    ck_assert_msg(std::fabs(filter.fitDistance(e.node, obs) - e.distance) < 1e-9, "estimate %.5f, fitDistance %.5f",
+                  e.distance, filter.fitDistance(e.node, obs));
+    const double own = filter.fitDistance(node, obs);
+    const double aligned = filter.fitDistance(node, obs, false);
+    ck_assert(own <= aligned);
+    refined_better += own < aligned;
+    int worse = 0, others = 0;
+    for (std::uint32_t k = 0; k < leaves.node_count; k += leaves.node_count / 50) {
+      const std::uint32_t other = leaves.first_node + k;
+      if (other == node) continue;
+      ++others;
+      worse += filter.fitDistance(other, obs) > own;
+    }
+    ck_assert_msg(worse >= others - 1, "leaf %u: %d of %d others fit worse than its own %.4f", node, worse, others, own);
+    ++checked;
+  }
+  ck_assert_int_ge(checked, 5);
+  ck_assert_int_ge(refined_better, checked / 2);  // the person stands off where align() puts a leaf
+}
+END_TEST
+
 // A clip of the tree's own motion, rendered frame by frame, is tracked closely.
 START_TEST(test_tracks_a_rendered_clip) {
   Fixture& f = fixture();
@@ -460,6 +495,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_unchecked_fixture(tc, setUp, tearDown);
   tcase_add_test(tc, test_detection_finds_the_trees_own_poses);
   tcase_add_test(tc, test_tracks_a_rendered_clip);
+  tcase_add_test(tc, test_fit_distance_of_any_leaf);
   tcase_add_test(tc, test_lost_and_recovered);
   tcase_add_test(tc, test_no_confident_pose_for_a_non_person);
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
