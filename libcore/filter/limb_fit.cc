@@ -232,6 +232,26 @@ double LimbFit::distance(const Pose& pose, const Placement& placement, const Obs
   return (frame_.inside + sum) * frame_.normaliser;
 }
 
+Pose LimbFit::carryLimbs(const Pose& start, const Pose& last, const Placement& placement, const Observation& obs,
+                         int level, int* evaluations) {
+  Pose pose = start;
+  double best = distance(pose, placement, obs, level);
+  int drawn = 1;
+  for (const Limb& limb : limbs_) {
+    Pose carried = pose;
+    carried.rotations[limb.upper] = last.rotations[limb.upper];
+    carried.rotations[limb.lower] = last.rotations[limb.lower];
+    const double d = distance(carried, placement, obs, level);
+    ++drawn;
+    if (d < best) {
+      best = d;
+      pose = carried;
+    }
+  }
+  if (evaluations) *evaluations += drawn;
+  return pose;
+}
+
 Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observation& obs, int level,
                   double likelihood_sigma, LimbFitResult* result) {
   if (!(likelihood_sigma > 0.0)) throw std::invalid_argument("LimbFit: the likelihood's sigma must be positive");

@@ -82,6 +82,14 @@ class LimbFit {
   Pose fit(const Pose& start, const Placement& placement, const Observation& obs, int level,
            double likelihood_sigma, LimbFitResult* result = nullptr);
 
+  /// @brief `start` with each limb (its upper and lower bones' rotations) taken from `last`
+  /// where that fits `level` of `obs` better, limb by limb, with the fit's cost of the
+  /// silhouette: the start of a fit that follows a limb from the last frame's fit (`last`)
+  /// when the tree's pose (`start`) has it further off. Adds the silhouettes drawn to
+  /// `*evaluations` when given.
+  Pose carryLimbs(const Pose& start, const Pose& last, const Placement& placement, const Observation& obs,
+                  int level, int* evaluations = nullptr);
+
   /// @brief The normalised distance of a pose, rasterised here, with the inside floor (for tests;
   /// with a floor of 0 and the person on the camera's axis it approximates the tree's rendered
   /// silhouettes' to within their rounding).

@@ -157,6 +157,29 @@ START_TEST(test_scan_finds_a_limb_far_off) {
 }
 END_TEST
 
+// The last frame's fit had the left arm right and the right arm wrong; the tree's pose this
+// frame has the left arm far off and the right arm right: each limb is taken from where it fits
+// the silhouette better, so the left arm from the last fit, the rest from the tree's pose.
+START_TEST(test_carries_the_limbs_that_fit_better) {
+  const Pose truth = spreadPose();
+  const Pose tree_pose = swung(truth, Joint::LEFT_ARM, 1.6f);
+  const Pose last = swung(truth, Joint::RIGHT_ARM, 1.2f);
+  const Observation obs = observeMask(render(truth));
+  const int middle = 1;
+  LimbFit fit(body(), camera());
+  int drawn = 0;
+  const Pose start = fit.carryLimbs(tree_pose, last, Placement{}, obs, middle, &drawn);
+  ck_assert_int_eq(drawn, 5);  // the tree's pose, then each of the four limbs carried
+  for (const Joint hand : {Joint::LEFT_HAND, Joint::RIGHT_HAND}) {
+    const double off = glm::length(jointPixel(start, hand) - jointPixel(truth, hand));
+    ck_assert_msg(off < 0.5, "%s %.1f px off", hand == Joint::LEFT_HAND ? "left hand" : "right hand", off);
+  }
+  // nothing to gain from a last fit that is the tree's pose: the start is it
+  const Pose same = fit.carryLimbs(tree_pose, tree_pose, Placement{}, obs, middle);
+  ck_assert_float_lt(glm::length(jointPixel(same, Joint::LEFT_HAND) - jointPixel(tree_pose, Joint::LEFT_HAND)), 1e-3f);
+}
+END_TEST
+
 // A person 1.5 m to the side of the camera's axis, seen 20° off it: the fit draws the body in
 // perspective from where the person is, as treefilter gives the joints, so the pose that cast the
 // silhouette is kept. (Drawn as the tree's centred view moved over, it was not: its limbs were
@@ -214,6 +237,7 @@ Suite* limbFitSuite() {
   tcase_add_test(tc, test_keeps_a_pose_that_fits);
   tcase_add_test(tc, test_fits_arms_hanging_by_the_body);
   tcase_add_test(tc, test_scan_finds_a_limb_far_off);
+  tcase_add_test(tc, test_carries_the_limbs_that_fit_better);
   tcase_add_test(tc, test_fits_a_body_seen_off_the_axis);
   tcase_add_test(tc, test_rejects_bad_options);
   suite_add_tcase(s, tc);

@@ -112,6 +112,7 @@ void TreeFilter::reset() {
   had_pose_ = false;
   turn_ = 0.0;
   tracked_frames_ = 0;
+  has_fitted_ = false;
 }
 
 std::vector<float> TreeFilter::particleHeadings() const {
@@ -164,11 +165,19 @@ void TreeFilter::setBody(const BodyModel& body) {
 Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBodyParts>* hidden_parts) {
   Estimate e = stepTree(obs, hidden_parts);
   e.tree_pose = e.pose;
-  if (!e.has_pose || !options_.fit_limbs || !limb_fit_) return e;
+  if (!e.has_pose || !options_.fit_limbs || !limb_fit_) {
+    has_fitted_ = false;
+    return e;
+  }
   LimbFitResult fit;
   const int level = std::max(0, static_cast<int>(obs.levels.size()) - 1 - options_.limb_fit.coarser);
-  e.pose = limb_fit_->fit(e.pose, e.placement, obs, level, options_.likelihood_sigma, &fit);
+  const Pose start = options_.fit_from_last && has_fitted_
+                         ? limb_fit_->carryLimbs(e.pose, last_fitted_, e.placement, obs, level, &e.evaluated)
+                         : e.pose;
+  e.pose = limb_fit_->fit(start, e.placement, obs, level, options_.likelihood_sigma, &fit);
   e.evaluated += fit.evaluations;
+  last_fitted_ = e.pose;
+  has_fitted_ = true;
   fillJoints(e, obs.working);
   return e;
 }

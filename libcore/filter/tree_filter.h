@@ -108,6 +108,11 @@ struct FilterOptions {
   /// particles keep the tree's poses; only the pose given out is fitted. Off by default: it
   /// costs more than the rest of the frame (docs/benchmarks.md).
   bool fit_limbs = false;
+  /// With fit_limbs, each limb's fit starts from where the last frame's fit left it, when that
+  /// fits the silhouette better than the tree's pose does (LimbFit::carryLimbs): a limb the
+  /// tree lacks is followed from frame to frame, not looked for afresh from the tree's pose
+  /// each time. Held-out clips 5.11 → 4.95 px over five seeds (docs/benchmarks.md).
+  bool fit_from_last = true;
   LimbFitOptions limb_fit;
 
   bool Check() const;
@@ -263,6 +268,8 @@ class TreeFilter {
   double last_distance_ = 0.0;  // the last estimate's finest-level distance
   std::unique_ptr<BodyModel> body_;     // for the limb fit (setBody)
   std::unique_ptr<LimbFit> limb_fit_;
+  Pose last_fitted_;          // the last frame's fitted pose (fit_from_last)
+  bool has_fitted_ = false;   // it is the last frame's: the filter gave a fitted pose then
   long tracked_frames_ = 0;  // frames tracked, for redetect_interval
   int bad_frames_ = 0;
   bool had_pose_ = false;

@@ -12,8 +12,10 @@
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
 //                     [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W]
 //                     [--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N]
-//                     [--seed N] [--trace FILE] [--floor]
+//                     [--seed N] [--trace FILE] [--fit-limbs [--fit-afresh]] [--floor]
 //
+// --fit-limbs fits the estimate's limbs (FilterOptions::fit_limbs); --fit-afresh from the
+// tree's pose every frame, not from the last frame's fit (FilterOptions::fit_from_last).
 // --floor (with one run) also prints what the tree allows on the clip, the errors as poseeval
 // measures them: each frame, the leaf member nearest to the truth in 3D (the joints after
 // aligning the roots) and in the image (the member put at the truth's root), the 3D error of
@@ -291,13 +293,14 @@ int run(int argc, char** argv) {
     else if (a == "--prior-floor" && has_value) filter_options.prior_floor = std::atof(argv[++i]);
     else if (a == "--part-floor" && has_value) filter_options.part_floor = std::atof(argv[++i]);
     else if (a == "--fit-limbs") filter_options.fit_limbs = true;
+    else if (a == "--fit-afresh") filter_options.fit_from_last = false;
     else if (a == "--floor") floor = true;
     else {
       const bool help = a == "--help" || a == "-h";
       std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
                    "[--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N] [--seed N] "
-                   "[--trace FILE] [--fit-limbs] [--floor]\n", argv[0]);
+                   "[--trace FILE] [--fit-limbs [--fit-afresh]] [--floor]\n", argv[0]);
       return help ? 0 : 2;
     }
   }
