@@ -27,8 +27,9 @@
  *
  * With #GstTreeFilter:fit-limbs the estimate goes beyond the tree's poses: its arms and legs are
  * swung, bone by bone, until the body mesh's silhouette fits the observed one better than the
- * swing costs (a Gaussian prior around the tree's pose). Closer joints for 1–2 ms a frame
- * (docs/benchmarks.md); the tracking itself is unchanged.
+ * swing costs (a Gaussian prior around the tree's pose), each limb starting from where the last
+ * frame's fit left it when that fits better than the tree's pose. Closer joints for 1–2 ms a
+ * frame (docs/benchmarks.md); the tracking itself is unchanged.
  *
  * #GstTreeFilter:body `auto` chooses the body model: every body that has a tree where
  * `mocap-tree build` puts it (`mocap-tree path --body NAME`) is tracked in parallel for the
