@@ -13,8 +13,9 @@
  * the buffers, go through the recogniser once more and the features its moves hinge on are
  * printed for truth and estimate.
  *
- *   bench-gesture [--moves-only] [--tree FILE] [CLIP...]
+ *   bench-gesture [--moves-only] [--tree FILE] [--treefilter "PROP=VALUE ..."] [CLIP...]
  *
+ * --treefilter: more properties for treefilter (an experiment's, e.g. fit-limbs=true).
  * CLIP: a test clip's name (crouch, all-moves, 13_29, ...); by default all of them. The
  * clips that would leave the picture are filmed from 6 m instead of 4 m (run_clip).
  *
@@ -101,7 +102,8 @@ read_gesture (const GstStructure * s, Gesture & g)
 }
 
 ClipRun
-run_clip (const mocap::test::AnnotatedClip & clip, const std::string & tree)
+run_clip (const mocap::test::AnnotatedClip & clip, const std::string & tree,
+    const std::string & treefilter_extra)
 {
   ClipRun run;
   /* These clips travel towards the camera or sideways: from the default 4 m, 17-73 % of their
@@ -118,6 +120,7 @@ run_clip (const mocap::test::AnnotatedClip & clip, const std::string & tree)
       " background=scene noise=2 seed=7" + (travels ? " camera-distance=6000" : "") +
       " ! video/x-raw,width=320,height=240,framerate=30/1 ! bgsubtract ! silpyramid ! "
       "treefilter post-messages=false" + (tree.empty ()? "" : " tree=\"" + tree + "\"") +
+      (treefilter_extra.empty ()? "" : " " + treefilter_extra) +
       " ! gesture name=estimate pose=estimate ! gesture name=truth pose=truth ! poseeval ! "
       "fakesink name=sink sync=false";
   GError *error = NULL;
@@ -338,19 +341,22 @@ main (int argc, char **argv)
       "gesture", "poseeval", NULL);
   g_setenv ("LP_NUM_THREADS", "0", FALSE);      /* llvmpipe on the calling thread */
 
-  std::string tree;
+  std::string tree, treefilter_extra;
   bool moves_only = false;
   std::vector<std::string> names;
   for (int i = 1; i < argc; i++) {
     const std::string a = argv[i];
     if (a == "--tree" && i + 1 < argc)
       tree = argv[++i];
+    else if (a == "--treefilter" && i + 1 < argc)
+      treefilter_extra = argv[++i];
     else if (a == "--moves-only")
       moves_only = true;
     else if (a.rfind ("-", 0) == 0) {
-      std::fprintf (stderr, "%s %s\nusage: %s [--moves-only] [--tree FILE] [CLIP...]\n",
-          a == "--tree" ? "a tree file is needed after" : "unknown option", a.c_str (),
-          argv[0]);
+      std::fprintf (stderr, "%s %s\nusage: %s [--moves-only] [--tree FILE] "
+          "[--treefilter \"PROP=VALUE ...\"] [CLIP...]\n",
+          a == "--tree" || a == "--treefilter" ? "a value is needed after" : "unknown option",
+          a.c_str (), argv[0]);
       return 2;
     } else
       names.push_back (a);
@@ -380,7 +386,7 @@ main (int argc, char **argv)
     GestureScore truth_total, estimate_total;
     std::vector<std::pair<mocap::test::AnnotatedClip, ClipRun>> runs;
     for (const mocap::test::AnnotatedClip & clip : clips) {
-      ClipRun run = run_clip (clip, tree);
+      ClipRun run = run_clip (clip, tree, treefilter_extra);
       if (!run.ok) {
         std::fprintf (stderr, "%s: %s\n", clip.name.c_str (), run.error.c_str ());
         return 1;
