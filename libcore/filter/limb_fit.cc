@@ -44,6 +44,7 @@ LimbFit::LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptio
     limb.upper = index(chains[l][0]);
     limb.lower = index(chains[l][1]);
     limb.end = index(chains[l][2]);
+    limb.leg = chains[l][0] == Joint::LEFT_UP_LEG || chains[l][0] == Joint::RIGHT_UP_LEG;
     std::vector<bool> moved(n, false);
     for (std::size_t v = 0; v < n; ++v)
       for (int k = 0; k < 4; ++k)
@@ -277,6 +278,7 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
 
   // One limb: the search from where it is, and with `scan` first its upper bone all round.
   const auto fitLimb = [&](const Limb& limb, bool scan) {
+    const bool in_depth = limb.leg ? options_.swing_legs_in_depth : options_.swing_in_depth;
     const double static_sum = drawStatic(limb.others);
     const JointTransforms t = forwardKinematics(body_.skeleton, pose);
     const glm::quat wp = t.rotations[kJointParents[limb.upper]], wu = t.rotations[limb.upper];
@@ -323,7 +325,7 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
       for (int round = 0; round < options_.rounds; ++round, step *= 0.5) {
         for (int pass = 0; pass < options_.passes; ++pass) {
           bool improved = false;
-          for (int k = 0; k < 4; k += options_.swing_in_depth ? 1 : 2) {
+          for (int k = 0; k < 4; k += in_depth ? 1 : 2) {
             // both ways, the better taken: a limb swung across another part costs little there
             // (it is hidden in its silhouette), a local minimum the first improvement runs into
             std::array<double, 4> up = theta, down = theta;

@@ -50,11 +50,16 @@ struct LimbFitOptions {
   /// search's steps reach (an arm raised where it is spread: limb_fit_test). 0: no second sweep.
   /// Eight cost some 30 tries a frame (docs/benchmarks.md).
   int scan_directions = 8;
-  /// Also swing each bone towards or away from the camera (what its foreshortening shows), not
-  /// only within the image: on the held-out clips 0.29 px closer in 2D where within the image
-  /// alone gives 0.11, at twice the cost, and 1.7 mm further in 3D (the silhouette does not
-  /// tell towards from away; docs/benchmarks.md).
+  /// Also swing each bone of the arms towards or away from the camera (what its foreshortening
+  /// shows), not only within the image: on the held-out clips 0.29 px closer in 2D where within
+  /// the image alone gives 0.11, at twice the cost, and 1.7 mm further in 3D (the silhouette does
+  /// not tell towards from away; docs/benchmarks.md).
   bool swing_in_depth = true;
+  /// The same for the legs. Off: with the fit started from the last frame's, the legs swung in
+  /// depth were no closer in 2D (4.95 px on the held-out clips either way) and 7 mm further in
+  /// 3D (119 against 112 mm; Figure 4's arm swing 93 against 73 mm), the feet going forward for
+  /// back (docs/benchmarks.md).
+  bool swing_legs_in_depth = false;
   bool Check() const;
 };
 
@@ -99,6 +104,7 @@ class LimbFit {
   struct Limb {
     int upper, lower;                       // the joints swung: shoulder or hip, elbow or knee
     int end;                                // the joint the lower bone ends at: wrist or ankle
+    bool leg;                               // a leg, else an arm
     std::vector<std::uint32_t> vertices;    // moved by the limb's joints
     std::vector<std::uint32_t> triangles;   // with a vertex moved
     std::vector<std::uint32_t> others;      // the other limbs' triangles (the rest is core_)

@@ -96,6 +96,42 @@ START_TEST(test_fits_limbs_the_tree_put_off) {
 }
 END_TEST
 
+// The legs are swung within the image only (LimbFitOptions::swing_legs_in_depth, off), the arms
+// in depth too: a leg swung across the image is still fitted, with half the tries for the legs,
+// and a leg turned towards the camera — which the silhouette barely shows — is left as it was.
+START_TEST(test_legs_swung_within_the_image) {
+  const Pose truth = spreadPose();
+  const Pose start = swung(truth, Joint::LEFT_UP_LEG, 0.25f);
+  const Observation obs = observeMask(render(truth));
+  const int finest = static_cast<int>(obs.levels.size()) - 1;
+  LimbFitOptions in_depth;
+  in_depth.swing_legs_in_depth = true;
+  LimbFit flat_fit(body(), camera()), depth_fit(body(), camera(), in_depth);
+  LimbFitResult flat, depth;
+  const Pose fitted = flat_fit.fit(start, Placement{}, obs, finest, 0.005, &flat);
+  depth_fit.fit(start, Placement{}, obs, finest, 0.005, &depth);
+  ck_assert_msg(flat.evaluations < depth.evaluations, "tries: %d within the image, %d in depth too", flat.evaluations,
+                depth.evaluations);
+  const double foot = glm::length(jointPixel(fitted, Joint::LEFT_FOOT) - jointPixel(truth, Joint::LEFT_FOOT));
+  ck_assert_msg(foot < 2.0, "the left foot %.1f px from the truth", foot);
+  // the thigh turned towards the camera about the axis across it: no swing within the image
+  // undoes that, and none is made
+  const JointTransforms t = forwardKinematics(body().skeleton, truth);
+  const int hip = index(Joint::LEFT_UP_LEG), knee = index(Joint::LEFT_LEG);
+  const glm::vec3 sight = glm::normalize(t.positions[hip] - camera().centre());
+  const glm::vec3 across = glm::normalize(glm::cross(t.positions[knee] - t.positions[hip], sight));
+  Pose towards = truth;
+  const glm::quat parent = t.rotations[kJointParents[hip]];
+  towards.rotations[hip] =
+      glm::normalize(glm::inverse(parent) * glm::angleAxis(0.3f, across) * parent * truth.rotations[hip]);
+  const Pose kept = flat_fit.fit(towards, Placement{}, obs, finest, 0.005);
+  const glm::vec3 knee_towards = forwardKinematics(body().skeleton, towards).positions[knee];
+  const glm::vec3 knee_kept = forwardKinematics(body().skeleton, kept).positions[knee];
+  ck_assert_msg(glm::length(knee_kept - knee_towards) < 1.0f, "the knee moved %.1f mm",
+                glm::length(knee_kept - knee_towards));
+}
+END_TEST
+
 // A silhouette that shows nothing of a limb's pose (the whole body where the model already is)
 // leaves the pose as it was: the prior holds it.
 START_TEST(test_keeps_a_pose_that_fits) {
@@ -238,6 +274,7 @@ Suite* limbFitSuite() {
   tcase_add_test(tc, test_fits_arms_hanging_by_the_body);
   tcase_add_test(tc, test_scan_finds_a_limb_far_off);
   tcase_add_test(tc, test_carries_the_limbs_that_fit_better);
+  tcase_add_test(tc, test_legs_swung_within_the_image);
   tcase_add_test(tc, test_fits_a_body_seen_off_the_axis);
   tcase_add_test(tc, test_rejects_bad_options);
   suite_add_tcase(s, tc);
