@@ -124,6 +124,37 @@ START_TEST(test_detection_finds_the_trees_own_poses) {
 }
 END_TEST
 
+// With fit-limbs, each limb's fit starts from the last frame's fit where that fits better
+// (FilterOptions::fit_from_last), but never from a fit before a frame with no pose: after the
+// empty frames the estimate is the one a fresh filter gives.
+START_TEST(test_fit_starts_afresh_after_a_frame_with_no_pose) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  FilterOptions options;
+  options.fit_limbs = true;
+  // a pose of the tree with its left arm raised further than the tree has it
+  Pose pose = f.tree.pose(f.tree.level(2).first_node + 7);
+  pose.rotations[static_cast<int>(Joint::LEFT_ARM)] =
+      glm::normalize(glm::angleAxis(0.6f, glm::vec3(0.0f, 0.0f, 1.0f)) * pose.rotations[static_cast<int>(Joint::LEFT_ARM)]);
+  const Observation seen = observeMask(render(pose, renderer));
+  const Observation empty = observeMask(cv::Mat(240, 320, CV_8U, cv::Scalar(0)));
+  TreeFilter followed(f.tree, f.body.skeleton, options), fresh(f.tree, f.body.skeleton, options);
+  followed.setBody(f.body);
+  fresh.setBody(f.body);
+  const Estimate first = followed.step(seen);
+  ck_assert(first.has_pose);
+  ck_assert(followed.step(seen).has_pose);
+  ck_assert(!followed.step(empty).has_pose);
+  const Estimate after = followed.step(seen), alone = fresh.step(seen);
+  ck_assert(after.has_pose && alone.has_pose);
+  ck_assert_int_eq(after.node, alone.node);  // the same detection
+  ck_assert_int_eq(after.member, alone.member);
+  for (int j = 0; j < kNumJoints; ++j)
+    ck_assert_msg(glm::length(after.joints_working[j] - alone.joints_working[j]) < 1e-4f, "joint %d: %.4f px apart", j,
+                  glm::length(after.joints_working[j] - alone.joints_working[j]));
+}
+END_TEST
+
 // fitDistance, the benchmarks' view of how well any leaf fits: a leaf's own pose fits its
 // silhouette better than other leaves do, the refined placement is never worse than the aligned
 // one, and for the estimate's leaf it is the estimate's distance.
@@ -496,6 +527,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_test(tc, test_detection_finds_the_trees_own_poses);
   tcase_add_test(tc, test_tracks_a_rendered_clip);
   tcase_add_test(tc, test_fit_distance_of_any_leaf);
+  tcase_add_test(tc, test_fit_starts_afresh_after_a_frame_with_no_pose);
   tcase_add_test(tc, test_lost_and_recovered);
   tcase_add_test(tc, test_no_confident_pose_for_a_non_person);
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);
