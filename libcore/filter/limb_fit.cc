@@ -235,21 +235,34 @@ double LimbFit::distance(const Pose& pose, const Placement& placement, const Obs
 
 Pose LimbFit::carryLimbs(const Pose& start, const Pose& last, const Placement& placement, const Observation& obs,
                          int level, int* evaluations) {
+  // One frame set-up for all the drawings (the root, and so the view, is the same in each);
+  // each limb carried moves only its own vertices.
   Pose pose = start;
-  double best = distance(pose, placement, obs, level);
-  int drawn = 1;
+  begin(pose, placement, obs, level);
+  skin(pose, all_vertices_);
+  const auto drawn = [&] {
+    clearStatic();
+    const double sum = rasterise(all_triangles_, true);
+    clearStatic();
+    return (frame_.inside + sum) * frame_.normaliser;
+  };
+  double best = drawn();
+  int draws = 1;
   for (const Limb& limb : limbs_) {
     Pose carried = pose;
     carried.rotations[limb.upper] = last.rotations[limb.upper];
     carried.rotations[limb.lower] = last.rotations[limb.lower];
-    const double d = distance(carried, placement, obs, level);
-    ++drawn;
+    skin(carried, limb.vertices);
+    const double d = drawn();
+    ++draws;
     if (d < best) {
       best = d;
       pose = carried;
+    } else {
+      skin(pose, limb.vertices);
     }
   }
-  if (evaluations) *evaluations += drawn;
+  if (evaluations) *evaluations += draws;
   return pose;
 }
 
