@@ -224,13 +224,17 @@ double LimbFit::rasterise(const std::vector<std::uint32_t>& triangles, bool into
   return sum;
 }
 
-double LimbFit::distance(const Pose& pose, const Placement& placement, const Observation& obs, int level) {
-  begin(pose, placement, obs, level);
-  skin(pose, all_vertices_);
+double LimbFit::drawnDistance() {
   clearStatic();
   const double sum = rasterise(all_triangles_, true);
   clearStatic();
   return (frame_.inside + sum) * frame_.normaliser;
+}
+
+double LimbFit::distance(const Pose& pose, const Placement& placement, const Observation& obs, int level) {
+  begin(pose, placement, obs, level);
+  skin(pose, all_vertices_);
+  return drawnDistance();
 }
 
 Pose LimbFit::carryLimbs(const Pose& start, const Pose& last, const Placement& placement, const Observation& obs,
@@ -240,20 +244,14 @@ Pose LimbFit::carryLimbs(const Pose& start, const Pose& last, const Placement& p
   Pose pose = start;
   begin(pose, placement, obs, level);
   skin(pose, all_vertices_);
-  const auto drawn = [&] {
-    clearStatic();
-    const double sum = rasterise(all_triangles_, true);
-    clearStatic();
-    return (frame_.inside + sum) * frame_.normaliser;
-  };
-  double best = drawn();
+  double best = drawnDistance();
   int draws = 1;
   for (const Limb& limb : limbs_) {
     Pose carried = pose;
     carried.rotations[limb.upper] = last.rotations[limb.upper];
     carried.rotations[limb.lower] = last.rotations[limb.lower];
     skin(carried, limb.vertices);
-    const double d = drawn();
+    const double d = drawnDistance();
     ++draws;
     if (d < best) {
       best = d;

@@ -127,6 +127,8 @@ class LimbFit {
   double drawStatic(const std::vector<std::uint32_t>& triangles);
   void skin(const Pose& pose, const std::vector<std::uint32_t>& vertices);
   void clearStatic();
+  // The distance of the whole body as skinned and projected now (the frame begun).
+  double drawnDistance();
 
   const BodyModel& body_;
   Camera camera_;

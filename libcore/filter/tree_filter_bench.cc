@@ -115,6 +115,15 @@ double rootAlignedError(const glm::vec3* joints, const Frame& frame) {
   return sum / static_cast<double>(evaluated.size());
 }
 
+// The mean image distance, pixels, of poseeval's joints of a member put at the truth's root.
+double imageError(const glm::vec3* joints, const Frame& frame, const Camera& camera) {
+  double sum = 0.0;
+  const std::vector<int>& evaluated = evaluatedJoints();
+  for (std::size_t k = 0; k < evaluated.size(); ++k)
+    sum += glm::length(camera.project(frame.truth_world[0] + joints[k]) - frame.truth[evaluated[k]]);
+  return sum / static_cast<double>(evaluated.size());
+}
+
 struct FloorFrame {
   double err3d_mm = 1e30;      // the member nearest in 3D
   double err2d_px = 1e30;      // the member nearest in the image
@@ -123,16 +132,12 @@ struct FloorFrame {
 };
 
 FloorFrame treeFloor(const TreeMembers& members, const Frame& frame, const Camera& camera) {
-  const std::vector<int>& evaluated = evaluatedJoints();
-  const std::size_t n = evaluated.size();
+  const std::size_t n = evaluatedJoints().size();
   FloorFrame best;
   for (std::size_t m = 0; m < members.node.size(); ++m) {
     const glm::vec3* r = &members.joints[m * n];
     const double e3 = rootAlignedError(r, frame);
-    double e2 = 0.0;
-    for (std::size_t k = 0; k < n; ++k)
-      e2 += glm::length(camera.project(frame.truth_world[0] + r[k]) - frame.truth[evaluated[k]]);
-    e2 /= static_cast<double>(n);
+    const double e2 = imageError(r, frame, camera);
     best.err3d_mm = std::min(best.err3d_mm, e3);
     if (e2 < best.err2d_px) {
       best.err2d_px = e2;
@@ -229,14 +234,9 @@ void addFloorFrame(const Estimate& e, const Frame& frame, const Observation& obs
     }
   }
   double best_leaf_2d = 1e30;  // its member nearest in the image
-  for (std::size_t m = 0; m < members.node.size(); ++m) {
-    if (members.node[m] != best_leaf) continue;
-    const glm::vec3* r = &members.joints[m * evaluated.size()];
-    double e2 = 0.0;
-    for (std::size_t k = 0; k < evaluated.size(); ++k)
-      e2 += glm::length(camera.project(frame.truth_world[0] + r[k]) - frame.truth[evaluated[k]]);
-    best_leaf_2d = std::min(best_leaf_2d, e2 / static_cast<double>(evaluated.size()));
-  }
+  for (std::size_t m = 0; m < members.node.size(); ++m)
+    if (members.node[m] == best_leaf)
+      best_leaf_2d = std::min(best_leaf_2d, imageError(&members.joints[m * evaluated.size()], frame, camera));
   fs.best_leaf_distance += best_distance;
   fs.best_leaf_2d += best_leaf_2d;
   fs.best_leaf_fits_better += best_distance < e.distance - 1e-9;
