@@ -105,6 +105,7 @@ enum {
   PROP_PRIOR_FLOOR,
   PROP_POST_MESSAGES,
   PROP_FIT_LIMBS,
+  PROP_FIT_INTERVAL,
 };
 
 struct Settings {
@@ -117,6 +118,7 @@ struct Settings {
   double prior_floor = kFilterDefaults.prior_floor;
   gboolean post_messages = DEFAULT_POST_MESSAGES;
   gboolean fit_limbs = kFilterDefaults.fit_limbs;
+  guint fit_interval = kFilterDefaults.fit_interval;
 };
 
 /* The tracking of one tree: with body=auto one per available body until the first second of
@@ -255,6 +257,9 @@ gst_tree_filter_set_property (GObject * object, guint prop_id, const GValue * va
     case PROP_FIT_LIMBS:
       s.fit_limbs = g_value_get_boolean (value);
       break;
+    case PROP_FIT_INTERVAL:
+      s.fit_interval = g_value_get_uint (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -296,6 +301,9 @@ gst_tree_filter_get_property (GObject * object, guint prop_id, GValue * value,
     case PROP_FIT_LIMBS:
       g_value_set_boolean (value, s.fit_limbs);
       break;
+    case PROP_FIT_INTERVAL:
+      g_value_set_uint (value, s.fit_interval);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -312,6 +320,7 @@ filter_options (const Settings & s, const GstVideoInfo * info)
   o.occlusion_factor = s.occlusion_factor;
   o.prior_floor = s.prior_floor;
   o.fit_limbs = s.fit_limbs;
+  o.fit_interval = (int) s.fit_interval;
   if (info && GST_VIDEO_INFO_FPS_N (info) > 0 && GST_VIDEO_INFO_FPS_D (info) > 0)
     o.frame_rate = (double) GST_VIDEO_INFO_FPS_N (info) / GST_VIDEO_INFO_FPS_D (info);
   return o;
@@ -749,6 +758,12 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
           "joints (held-out clips 5.4 -> 4.9 px) for 1-2 ms a frame more "
           "(docs/elements/treefilter.md)",
           kFilterDefaults.fit_limbs, playing));
+  g_object_class_install_property (gobject_class, PROP_FIT_INTERVAL,
+      g_param_spec_uint ("fit-interval", "Fit interval",
+          "With fit-limbs, the full fit every this many frames; between, each limb only keeps "
+          "the last fit where that fits better than the tree's pose: 2 costs 60 % of the fit, 3 under half "
+          "(docs/elements/treefilter.md)", 1, 1000,
+          (guint) kFilterDefaults.fit_interval, playing));
 
   gst_element_class_set_static_metadata (element_class,
       "Tree-based pose filter", "Filter/Analyzer/Video",

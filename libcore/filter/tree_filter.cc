@@ -41,7 +41,8 @@ bool FilterOptions::Check() const {
          lost_distance > 0.0 && lost_frames >= 1 && min_seen >= 0.0 && min_seen <= 1.0 && turn_smoothing >= 0.0 && turn_smoothing <= 1.0 &&
          redetect_interval >= 0 && redetect_window > 0.0 && redetect_ratio > 0.0 && redetect_turn >= 0.0 &&
          redetect_depth >= 0.0 && redetect_depth_ratio > 0.0 && redetect_turn_ahead >= redetect_turn &&
-         redetect_turning >= 0.0 && particle_turn > 0.0 && likelihood_relax >= 0.0 && relax_from >= 0.0 && limb_fit.Check();
+         redetect_turning >= 0.0 && particle_turn > 0.0 && likelihood_relax >= 0.0 && relax_from >= 0.0 && fit_interval >= 1 &&
+         limb_fit.Check();
 }
 
 TreeFilter::TreeFilter(const Tree& tree, const RestSkeleton& skeleton, const FilterOptions& options)
@@ -169,13 +170,20 @@ Estimate TreeFilter::step(const Observation& obs, const std::array<bool, kNumBod
     has_fitted_ = false;
     return e;
   }
-  LimbFitResult fit;
   const int level = std::max(0, static_cast<int>(obs.levels.size()) - 1 - options_.limb_fit.coarser);
-  const Pose start = options_.fit_from_last && has_fitted_
+  // The full fit every fit_interval frames; between, the last fit's limbs carried alone.
+  const bool full = !has_fitted_ || ++frames_since_fit_ >= options_.fit_interval;
+  const Pose start = has_fitted_ && (options_.fit_from_last || !full)
                          ? limb_fit_->carryLimbs(e.pose, last_fitted_, e.placement, obs, level, &e.evaluated)
                          : e.pose;
-  e.pose = limb_fit_->fit(start, e.placement, obs, level, options_.likelihood_sigma, &fit);
-  e.evaluated += fit.evaluations;
+  if (full) {
+    LimbFitResult fit;
+    e.pose = limb_fit_->fit(start, e.placement, obs, level, options_.likelihood_sigma, &fit);
+    e.evaluated += fit.evaluations;
+    frames_since_fit_ = 0;
+  } else {
+    e.pose = start;
+  }
   last_fitted_ = e.pose;
   has_fitted_ = true;
   fillJoints(e, obs.working);

@@ -113,6 +113,11 @@ struct FilterOptions {
   /// tree lacks is followed from frame to frame, not looked for afresh from the tree's pose
   /// each time. Held-out clips 5.11 → 4.95 px over five seeds (docs/benchmarks.md).
   bool fit_from_last = true;
+  /// With fit_limbs, the full fit runs every this many frames with a pose; on the frames
+  /// between, each limb only takes the last fit's bone rotations where they fit the silhouette
+  /// better than the tree's pose does (LimbFit::carryLimbs, about a sixth of the fit's work),
+  /// whatever fit_from_last says. 1: the full fit every frame.
+  int fit_interval = 1;
   LimbFitOptions limb_fit;
 
   bool Check() const;
@@ -270,6 +275,7 @@ class TreeFilter {
   std::unique_ptr<LimbFit> limb_fit_;
   Pose last_fitted_;          // the last frame's fitted pose (fit_from_last)
   bool has_fitted_ = false;   // it is the last frame's: the filter gave a fitted pose then
+  int frames_since_fit_ = 0;  // frames with a pose since the last full fit (fit_interval)
   long tracked_frames_ = 0;  // frames tracked, for redetect_interval
   int bad_frames_ = 0;
   bool had_pose_ = false;

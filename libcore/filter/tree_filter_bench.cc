@@ -12,10 +12,12 @@
 //   tree_filter_bench [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] [--repeat N]
 //                     [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W]
 //                     [--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N]
-//                     [--seed N] [--trace FILE] [--fit-limbs [--fit-afresh]] [--floor]
+//                     [--seed N] [--trace FILE] [--fit-limbs [--fit-afresh] [--fit-interval N]] [--floor]
 //
 // --fit-limbs fits the estimate's limbs (FilterOptions::fit_limbs); --fit-afresh from the
-// tree's pose every frame, not from the last frame's fit (FilterOptions::fit_from_last).
+// tree's pose every frame, not from the last frame's fit (FilterOptions::fit_from_last);
+// --fit-interval N the full fit every N frames, the last fit's limbs carried between
+// (FilterOptions::fit_interval).
 // --floor (with one run) also prints what the tree allows on the clip, the errors as poseeval
 // measures them: each frame, the leaf member nearest to the truth in 3D (the joints after
 // aligning the roots) and in the image (the member put at the truth's root), the 3D error of
@@ -294,13 +296,14 @@ int run(int argc, char** argv) {
     else if (a == "--part-floor" && has_value) filter_options.part_floor = std::atof(argv[++i]);
     else if (a == "--fit-limbs") filter_options.fit_limbs = true;
     else if (a == "--fit-afresh") filter_options.fit_from_last = false;
+    else if (a == "--fit-interval" && has_value) filter_options.fit_interval = std::max(1, std::atoi(argv[++i]));
     else if (a == "--floor") floor = true;
     else {
       const bool help = a == "--help" || a == "-h";
       std::fprintf(help ? stdout : stderr, "usage: %s [--tree FILE] [--motion NAME|BVH] [--frames N] [--skip N] "
                    "[--repeat N] [--distance MM] [--survivors N] [--candidates N] [--turn-smoothing W] "
                    "[--heading-quantum RAD] [--prior-floor F] [--part-floor F] [--from N] [--seed N] "
-                   "[--trace FILE] [--fit-limbs [--fit-afresh]] [--floor]\n", argv[0]);
+                   "[--trace FILE] [--fit-limbs [--fit-afresh] [--fit-interval N]] [--floor]\n", argv[0]);
       return help ? 0 : 2;
     }
   }

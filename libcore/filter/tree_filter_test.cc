@@ -155,6 +155,53 @@ START_TEST(test_fit_starts_afresh_after_a_frame_with_no_pose) {
 }
 END_TEST
 
+// FilterOptions::fit_interval: the full fit every N frames with a pose; between, only the last
+// fit's limbs carried (five drawings instead of a hundred or more), so the pose given out is still the
+// last fit's, not the tree's.
+START_TEST(test_fit_interval_carries_the_fit_between) {
+  Fixture& f = fixture();
+  Renderer renderer;
+  FilterOptions options;
+  options.fit_limbs = true;
+  // a pose of the tree with its left arm raised further than the tree has it
+  Pose pose = f.tree.pose(f.tree.level(2).first_node + 7);
+  pose.rotations[static_cast<int>(Joint::LEFT_ARM)] =
+      glm::normalize(glm::angleAxis(0.6f, glm::vec3(0.0f, 0.0f, 1.0f)) * pose.rotations[static_cast<int>(Joint::LEFT_ARM)]);
+  const Observation seen = observeMask(render(pose, renderer));
+  std::array<glm::vec2, kNumJoints> last{};
+  TreeFilter every(f.tree, f.body.skeleton, options);
+  options.fit_interval = 3;
+  TreeFilter third(f.tree, f.body.skeleton, options);
+  FilterOptions unfitted = options;
+  unfitted.fit_limbs = false;
+  TreeFilter tree_only(f.tree, f.body.skeleton, unfitted);
+  every.setBody(f.body);
+  third.setBody(f.body);
+  for (int frame = 0; frame < 7; ++frame) {
+    const Estimate a = every.step(seen), b = third.step(seen), t = tree_only.step(seen);
+    ck_assert(a.has_pose && b.has_pose && t.has_pose);
+    ck_assert_int_eq(a.node, b.node);  // the tracking is the same
+    const bool full = frame % 3 == 0;
+    // the fit draws the body a hundred times or more, the carry five
+    if (full)
+      ck_assert_msg(b.evaluated > t.evaluated + 50, "frame %d: %d evaluations, the tree's %d", frame, b.evaluated,
+                    t.evaluated);
+    else
+      ck_assert_msg(b.evaluated <= t.evaluated + 5 && a.evaluated > t.evaluated + 50,
+                    "frame %d: %d evaluations (every frame: %d), the tree's %d", frame, b.evaluated, a.evaluated,
+                    t.evaluated);
+    // between, the pose given out is the last fit's, not the tree's
+    const double from_tree = meanError(b.joints_working, t.joints_working);
+    if (full)
+      ck_assert_msg(from_tree > 0.5, "frame %d: the fit moved the joints %.2f px", frame, from_tree);
+    else
+      ck_assert_msg(meanError(b.joints_working, last) < 0.2 * from_tree, "frame %d: %.2f px from the last fit, %.2f from the tree's pose",
+                    frame, meanError(b.joints_working, last), from_tree);
+    last = b.joints_working;
+  }
+}
+END_TEST
+
 // fitDistance, the benchmarks' view of how well any leaf fits: a leaf's own pose fits its
 // silhouette better than other leaves do, the refined placement is never worse than the aligned
 // one, and for the estimate's leaf it is the estimate's distance.
@@ -528,6 +575,7 @@ static Suite* tree_filter_suite(void) {
   tcase_add_test(tc, test_tracks_a_rendered_clip);
   tcase_add_test(tc, test_fit_distance_of_any_leaf);
   tcase_add_test(tc, test_fit_starts_afresh_after_a_frame_with_no_pose);
+  tcase_add_test(tc, test_fit_interval_carries_the_fit_between);
   tcase_add_test(tc, test_lost_and_recovered);
   tcase_add_test(tc, test_no_confident_pose_for_a_non_person);
   tcase_add_test(tc, test_occlusion_hides_the_arm_behind_the_torso);

@@ -203,12 +203,16 @@ err2d_with (const std::string & properties)
   return err2d;
 }
 
-/* fit-limbs: the same tracking, the joints closer to the truth. */
+/* fit-limbs: the same tracking, the joints closer to the truth; with fit-interval the full fit
+ * only every few frames, the joints still closer than the tree's but not as every frame's. */
 GST_START_TEST (test_fit_limbs_brings_the_joints_closer)
 {
   const double tree = err2d_with ("fit-limbs=false");
   const double fitted = err2d_with ("fit-limbs=true");
   fail_unless (fitted < tree - 0.1, "fit-limbs: %.2f px, without %.2f px", fitted, tree);
+  const double third = err2d_with ("fit-limbs=true fit-interval=3");
+  fail_unless (third < tree - 0.05 && third != fitted,
+      "fit-interval=3: %.3f px, every frame %.3f, without %.3f", third, fitted, tree);
 }
 GST_END_TEST;
 
