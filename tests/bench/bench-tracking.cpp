@@ -353,6 +353,29 @@ on_leave (GstPad *, GstPadProbeInfo *, gpointer data)
   return GST_PAD_PROBE_OK;
 }
 
+/* Lets the calling thread run on every processor: the speed mode pins the process to one, and a
+ * streaming thread may be an earlier pipeline's, pinned with it. */
+void
+use_every_core ()
+{
+  cpu_set_t set;
+  CPU_ZERO (&set);
+  for (long c = 0; c < sysconf (_SC_NPROCESSORS_ONLN) && c < CPU_SETSIZE; c++)
+    CPU_SET (c, &set);
+  sched_setaffinity (0, sizeof set, &set);
+}
+
+GstPadProbeReturn
+on_enter_unpinned (GstPad * pad, GstPadProbeInfo * info, gpointer data)
+{
+  thread_local bool unpinned = false;
+  if (!unpinned) {
+    use_every_core ();
+    unpinned = true;
+  }
+  return on_enter (pad, info, data);
+}
+
 std::pair<double, double>
 median_p95 (std::vector<double> v, size_t skip)
 {
@@ -385,11 +408,15 @@ render_frames (const std::string & source, int width, int height, int frames)
 }
 
 /* Pushes `frames` through "appsrc ! chain ! fakesink", timing the named elements; returns the
- * wall-clock seconds. */
+ * wall-clock seconds. With `every_core` the pipeline's threads may run on every processor (the
+ * caller's affinity is left so). */
 double
 time_chain (const std::vector<GstSample *> &frames, const std::string & chain,
-    const std::vector<std::string> &timed, std::map<std::string, Timing> &timings)
+    const std::vector<std::string> &timed, std::map<std::string, Timing> &timings,
+    bool every_core = false)
 {
+  if (every_core)
+    use_every_core ();
   const std::string desc = "appsrc name=src format=time ! " + chain + " ! fakesink sync=false";
   GstElement *pipeline = gst_parse_launch (desc.c_str (), NULL);
   GstElement *src = gst_bin_get_by_name (GST_BIN (pipeline), "src");
@@ -398,7 +425,8 @@ time_chain (const std::vector<GstSample *> &frames, const std::string & chain,
     GstElement *e = gst_bin_get_by_name (GST_BIN (pipeline), name.c_str ());
     GstPad *sinkpad = gst_element_get_static_pad (e, "sink");
     GstPad *srcpad = gst_element_get_static_pad (e, "src");
-    gst_pad_add_probe (sinkpad, GST_PAD_PROBE_TYPE_BUFFER, on_enter, &timings[name], NULL);
+    gst_pad_add_probe (sinkpad, GST_PAD_PROBE_TYPE_BUFFER, every_core ? on_enter_unpinned :
+        on_enter, &timings[name], NULL);
     gst_pad_add_probe (srcpad, GST_PAD_PROBE_TYPE_BUFFER, on_leave, &timings[name], NULL);
     pads.push_back (sinkpad);
     pads.push_back (srcpad);
@@ -535,6 +563,24 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
   const std::string clip = std::to_string (frames) + " frames of 01_01, the first 40 not timed";
   chain_table.comments.push_back ("wall clock " + mocap_bench::csv_number (big.size () /
           seconds, 0) + " frames/s");
+
+  /* Last (its threads are no longer pinned): the chain as a user on this machine runs it, a
+   * queue before treefilter so that it has a core of its own. */
+  const long cores = sysconf (_SC_NPROCESSORS_ONLN);
+  std::printf ("\nThe whole chain at 640x480 on %ld cores, a queue before treefilter "
+      "(bgsubtract and silpyramid in one thread, treefilter in the queue's)\n", cores);
+  std::map<std::string, Timing> t2;
+  const double seconds2 = time_chain (big, "bgsubtract name=bg learn-frames=30 ! "
+      "silpyramid name=sp ! queue max-size-buffers=4 ! treefilter name=tf post-messages=false" +
+      tree_property (tree), {"bg", "sp", "tf"}, t2, true);
+  for (const auto & [name, element] : elements) {
+    const auto [median, p95] = median_p95 (t2[name].ms, 40);
+    std::printf ("%-12s median %.3f ms, p95 %.3f ms\n", name, median, p95);
+  }
+  std::printf ("wall clock %.0f frames/s over %zu frames\n", big.size () / seconds2, big.size ());
+  chain_table.comments.push_back ("on " + std::to_string (cores) + " cores, a queue before "
+      "treefilter: wall clock " + mocap_bench::csv_number (big.size () / seconds2, 0) +
+      " frames/s");
   const bool saved = save_csv ("speed-trees", "speed: treefilter at 320x240 on one core, " +
       clip, tree_table) && save_csv ("speed-chain", "speed: the chain at 640x480 on one core, " +
       clip, chain_table);
