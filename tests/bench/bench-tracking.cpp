@@ -13,7 +13,11 @@
  *       feet off (and, from 5 m, more), a sidestep out of the picture: frames posed, err2d-px.
  *   bench-tracking speed [--tree FILE] [--sizes 5000,20000] [--frames N]
  *       treefilter ms/frame (median, p95) with trees of several sizes, pinned to one core;
- *       and the whole chain bgsubtract ! silpyramid ! treefilter at 640x480.
+ *       and the whole chain bgsubtract ! silpyramid ! treefilter at 640x480, on one core and
+ *       then on every core with a queue before treefilter.
+ *
+ * --treefilter "PROP=VALUE ..." and --bgsubtract "PROP=VALUE ..." add properties to those
+ * elements in every mode (an experiment's, e.g. --treefilter fit-limbs=true).
  *
  * With --csv DIR each mode also writes its tables as DIR/figure4.csv, DIR/accuracy.csv,
  * DIR/speed-trees.csv and DIR/speed-chain.csv (tests/bench/csv.h), which
@@ -47,10 +51,17 @@
 namespace {
 
 std::string data_dir;
-/* --treefilter: more properties for treefilter in figure4 and accuracy (an experiment's) */
+/* --treefilter: more properties for treefilter in every mode (an experiment's) */
 std::string treefilter_extra;
-/* --bgsubtract: more properties for bgsubtract in figure4 and accuracy */
+/* --bgsubtract: more properties for bgsubtract in every mode */
 std::string bgsubtract_extra;
+
+/* " PROPS" of an element, or nothing */
+std::string
+extra (const std::string & properties)
+{
+  return properties.empty ()? "" : " " + properties;
+}
 std::string csv_dir;            /* --csv: where to write the tables; empty: nowhere */
 
 /* Writes `table` as csv_dir/<name>.csv when --csv was given, with where and when it was
@@ -140,10 +151,9 @@ tracking_pipeline (const std::string & source, const std::string & distance,
     const std::string & dynamics, const std::string & tree)
 {
   return source + " ! video/x-raw,width=320,height=240,framerate=30/1 ! "
-      "bgsubtract learn-frames=30" +
-      (bgsubtract_extra.empty () ? "" : " " + bgsubtract_extra) + " ! silpyramid distance=" + distance +
-      " ! treefilter post-messages=false dynamics=" + dynamics + tree_property (tree) +
-      (treefilter_extra.empty () ? "" : " " + treefilter_extra) + " ! poseeval ! fakesink sync=false";
+      "bgsubtract learn-frames=30" + extra (bgsubtract_extra) + " ! silpyramid distance=" +
+      distance + " ! treefilter post-messages=false dynamics=" + dynamics + tree_property (tree) +
+      extra (treefilter_extra) + " ! poseeval ! fakesink sync=false";
 }
 
 int
@@ -526,9 +536,9 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
   tree_table.columns = {"tree", "poses", "median_ms", "p95_ms", "frames"};
   for (const auto & [label, path] : trees) {
     std::map<std::string, Timing> t;
-    time_chain (small, "bgsubtract learn-frames=30" +
-      (bgsubtract_extra.empty () ? "" : " " + bgsubtract_extra) + " ! silpyramid ! treefilter name=tf "
-        "post-messages=false" + tree_property (path), {"tf"}, t);
+    time_chain (small, "bgsubtract learn-frames=30" + extra (bgsubtract_extra) +
+        " ! silpyramid ! treefilter name=tf post-messages=false" + tree_property (path) +
+        extra (treefilter_extra), {"tf"}, t);
     const auto [median, p95] = median_p95 (t["tf"].ms, 40);
     std::printf ("%-34s %8s %10.3f %8.3f %8zu\n", label.c_str (), "", median, p95,
         t["tf"].ms.size ());
@@ -542,9 +552,10 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
   std::printf ("\nThe whole chain at 640x480 (one core): ms/frame of each element\n");
   const std::vector<GstSample *> big = render_frames (source, 640, 480, frames);
   std::map<std::string, Timing> t;
-  const double seconds = time_chain (big, "bgsubtract name=bg learn-frames=30 ! "
-      "silpyramid name=sp ! treefilter name=tf post-messages=false" + tree_property (tree),
-      {"bg", "sp", "tf"}, t);
+  const double seconds = time_chain (big, "bgsubtract name=bg learn-frames=30" +
+      extra (bgsubtract_extra) + " ! silpyramid name=sp ! treefilter name=tf "
+      "post-messages=false" + tree_property (tree) + extra (treefilter_extra), {"bg", "sp", "tf"},
+      t);
   double total = 0;
   mocap_bench::CsvTable chain_table;
   chain_table.columns = {"element", "median_ms", "p95_ms"};
@@ -570,9 +581,10 @@ speed (const std::string & tree, const std::vector<int> &sizes, int frames)
   std::printf ("\nThe whole chain at 640x480 on %ld cores, a queue before treefilter "
       "(bgsubtract and silpyramid in one thread, treefilter in the queue's)\n", cores);
   std::map<std::string, Timing> t2;
-  const double seconds2 = time_chain (big, "bgsubtract name=bg learn-frames=30 ! "
-      "silpyramid name=sp ! queue max-size-buffers=4 ! treefilter name=tf post-messages=false" +
-      tree_property (tree), {"bg", "sp", "tf"}, t2, true);
+  const double seconds2 = time_chain (big, "bgsubtract name=bg learn-frames=30" +
+      extra (bgsubtract_extra) + " ! silpyramid name=sp ! queue max-size-buffers=4 ! "
+      "treefilter name=tf post-messages=false" + tree_property (tree) + extra (treefilter_extra),
+      {"bg", "sp", "tf"}, t2, true);
   for (const auto & [name, element] : elements) {
     const auto [median, p95] = median_p95 (t2[name].ms, 40);
     std::printf ("%-12s median %.3f ms, p95 %.3f ms\n", name, median, p95);
