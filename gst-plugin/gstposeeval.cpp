@@ -22,8 +22,9 @@
  * * `verdict` (string): the paper's three outcomes — `fail` (lost or diverged in more than
  *   #GstPoseEval:fail-fraction of the frames), `error` (tracked but the mean 2D error is above
  *   #GstPoseEval:success-px) or `success`
- * * `joints` (GstValueArray of strings) and `joint-err2d-px` (GstValueArray of doubles): the
- *   mean 2D error of each evaluated joint (all but fingers and toes)
+ * * `joints` (GstValueArray of strings), `joint-err2d-px` and `joint-mpjpe-mm` (GstValueArrays
+ *   of doubles): the mean 2D error and the mean 3D error (the roots aligned) of each evaluated
+ *   joint (all but fingers and toes)
  * * `timestamp`, `stream-time`, `running-time`, `duration` (guint64): of the last frame
  *
  * With #GstPoseEval:per-frame, a `poseeval-frame` message for every frame too (`err2d-px`,
@@ -264,10 +265,12 @@ post_summary (GstPoseEval * self)
   const mocap::AccuracyAccumulator *a = self->inner->accuracy.get ();
   if (!a)
     return;
-  GValue names = G_VALUE_INIT, errors = G_VALUE_INIT, v = G_VALUE_INIT;
+  GValue names = G_VALUE_INIT, errors = G_VALUE_INIT, errors3d = G_VALUE_INIT, v = G_VALUE_INIT;
   gst_value_array_init (&names, mocap::evaluatedJoints ().size ());
   gst_value_array_init (&errors, mocap::evaluatedJoints ().size ());
+  gst_value_array_init (&errors3d, mocap::evaluatedJoints ().size ());
   const auto per_joint = a->jointErr2dPx ();
+  const auto per_joint_3d = a->jointMpjpeMm ();
   for (int j : mocap::evaluatedJoints ()) {
     g_value_init (&v, G_TYPE_STRING);
     g_value_set_string (&v, gst_mocap_joint_get_name ((guint) j));
@@ -276,6 +279,10 @@ post_summary (GstPoseEval * self)
     g_value_init (&v, G_TYPE_DOUBLE);
     g_value_set_double (&v, per_joint[j]);
     gst_value_array_append_and_take_value (&errors, &v);
+    v = G_VALUE_INIT;
+    g_value_init (&v, G_TYPE_DOUBLE);
+    g_value_set_double (&v, per_joint_3d[j]);
+    gst_value_array_append_and_take_value (&errors3d, &v);
     v = G_VALUE_INIT;
   }
   GstStructure *s = gst_structure_new ("poseeval",
@@ -290,6 +297,7 @@ post_summary (GstPoseEval * self)
       "verdict", G_TYPE_STRING, a->verdict ().c_str (), NULL);
   gst_structure_take_value (s, "joints", &names);
   gst_structure_take_value (s, "joint-err2d-px", &errors);
+  gst_structure_take_value (s, "joint-mpjpe-mm", &errors3d);
   set_times (s, GST_BASE_TRANSFORM (self), self->inner->last_pts, self->inner->last_duration);
   GST_INFO_OBJECT (self, "%" GST_PTR_FORMAT, s);
   gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));

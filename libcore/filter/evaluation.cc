@@ -33,7 +33,9 @@ FrameAccuracy frameAccuracy(const JointSet& estimate, const JointSet& truth, dou
     a.joint_err2d_px[j] = e2;
     a.err2d_px += e2;
     within += e2 <= pck_px;
-    a.mpjpe_mm += glm::length((estimate.camera[j] - root_e) - (truth.camera[j] - root_t));
+    const double e3 = glm::length((estimate.camera[j] - root_e) - (truth.camera[j] - root_t));
+    a.joint_mpjpe_mm[j] = e3;
+    a.mpjpe_mm += e3;
   }
   const double n = static_cast<double>(evaluatedJoints().size());
   a.err2d_px /= n;
@@ -52,7 +54,10 @@ void AccuracyAccumulator::add(const FrameAccuracy& frame) {
   sum_pck_ += frame.pck;
   max_err2d_ = std::max(max_err2d_, frame.err2d_px);
   diverged_ += frame.err2d_px > options_.diverged_px;
-  for (int j : evaluatedJoints()) sum_joint_[j] += frame.joint_err2d_px[j];
+  for (int j : evaluatedJoints()) {
+    sum_joint_[j] += frame.joint_err2d_px[j];
+    sum_joint_3d_[j] += frame.joint_mpjpe_mm[j];
+  }
 }
 
 void AccuracyAccumulator::addMissing(bool lost) {
@@ -68,6 +73,13 @@ std::array<double, kNumJoints> AccuracyAccumulator::jointErr2dPx() const {
   std::array<double, kNumJoints> out{};
   if (estimated_)
     for (int j : evaluatedJoints()) out[j] = sum_joint_[j] / estimated_;
+  return out;
+}
+
+std::array<double, kNumJoints> AccuracyAccumulator::jointMpjpeMm() const {
+  std::array<double, kNumJoints> out{};
+  if (estimated_)
+    for (int j : evaluatedJoints()) out[j] = sum_joint_3d_[j] / estimated_;
   return out;
 }
 

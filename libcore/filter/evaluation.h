@@ -28,6 +28,7 @@ struct FrameAccuracy {
   double mpjpe_mm = 0.0;   ///< mean 3D error after aligning the roots
   double pck = 0.0;        ///< fraction of joints within `pck_px` (at 320 px wide)
   std::array<double, kNumJoints> joint_err2d_px{};
+  std::array<double, kNumJoints> joint_mpjpe_mm{};  ///< each joint's 3D error, the roots aligned
 };
 
 /// @brief Errors of `estimate` against `truth` (see FrameAccuracy).
@@ -59,6 +60,8 @@ class AccuracyAccumulator {
   double pck() const;
   double maxErr2dPx() const { return max_err2d_; }
   std::array<double, kNumJoints> jointErr2dPx() const;
+  /// Each evaluated joint's mean 3D error after aligning the roots (their mean is mpjpeMm()).
+  std::array<double, kNumJoints> jointMpjpeMm() const;
   /// "fail": lost or diverged in more than fail_fraction of the frames (or never estimated);
   /// "error": tracked, but the mean 2D error is above success_px; "success" otherwise.
   std::string verdict() const;
@@ -67,7 +70,7 @@ class AccuracyAccumulator {
   VerdictOptions options_;
   unsigned frames_ = 0, estimated_ = 0, lost_ = 0, diverged_ = 0;
   double sum_err2d_ = 0, sum_mpjpe_ = 0, sum_pck_ = 0, max_err2d_ = 0;
-  std::array<double, kNumJoints> sum_joint_{};
+  std::array<double, kNumJoints> sum_joint_{}, sum_joint_3d_{};
 };
 
 }  // namespace mocap

@@ -89,6 +89,8 @@ struct Eval {
   guint frames = 0, estimated = 0, lost = 0;
   double err2d = 0, mpjpe = 0, pck = 0;
   std::string verdict;
+  std::vector<std::string> joints;            /* poseeval's joints ... */
+  std::vector<double> joint_mpjpe;            /* ... and each one's 3D error, mm */
 };
 
 /* Runs a pipeline ending in poseeval ! fakesink to EOS and reads poseeval's message. */
@@ -118,6 +120,13 @@ run_eval (const std::string & description)
         gst_structure_get_double (s, "mpjpe-mm", &e.mpjpe);
         gst_structure_get_double (s, "pck", &e.pck);
         e.verdict = gst_structure_get_string (s, "verdict");
+        const GValue *names = gst_structure_get_value (s, "joints");
+        const GValue *errors = gst_structure_get_value (s, "joint-mpjpe-mm");
+        if (names && errors && gst_value_array_get_size (names) == gst_value_array_get_size (errors))
+          for (guint j = 0; j < gst_value_array_get_size (names); j++) {
+            e.joints.push_back (g_value_get_string (gst_value_array_get_value (names, j)));
+            e.joint_mpjpe.push_back (g_value_get_double (gst_value_array_get_value (errors, j)));
+          }
         e.ok = true;
       }
       gst_message_unref (msg);
@@ -278,6 +287,22 @@ accuracy (const std::vector<std::string> &clips, const std::string & tree, int s
   if (n)
     std::printf ("%-12s %7s %7s %6s %10.2f %10.1f %7.3f\n", "mean", "", "", "", s2 / n, s3 / n,
         sp / n);
+  /* where the 3D error is: each joint's (poseeval's joint-mpjpe-mm), the roots aligned */
+  const std::vector<Eval> &first = runs[clips.front ()];
+  if (n && !first.front ().joints.empty ()) {
+    std::printf ("\n3D error of each joint, mm (the roots aligned)\n%-18s", "joint");
+    for (const std::string & clip : clips)
+      std::printf (" %9s", clip.c_str ());
+    std::printf ("\n");
+    for (size_t j = 0; j < first.front ().joints.size (); j++) {
+      std::printf ("%-18s", first.front ().joints[j].c_str ());
+      for (const std::string & clip : clips) {
+        const Eval & e = runs[clip].front ();
+        std::printf (" %9.0f", j < e.joint_mpjpe.size ()? e.joint_mpjpe[j] : 0.0);
+      }
+      std::printf ("\n");
+    }
+  }
   if (seeds > 1) {
     std::printf ("\nThe same clips with mocapsrc seeds %d to %d (its noise and jitter differ)\n",
         kHeldOutSeed, kHeldOutSeed + seeds - 1);

@@ -11,6 +11,7 @@
 #include <gst/app/gstappsink.h>
 #include <glib/gstdio.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -186,6 +187,30 @@ GST_START_TEST (test_poseeval_measures_the_tracking)
   fail_unless (mpjpe > 0 && mpjpe < 150.0, "mpjpe %.1f mm", mpjpe);
   fail_unless (pck > 0.8, "pck %.3f", pck);
   fail_if (g_str_equal (verdict, "fail"));
+  /* each joint's errors: as many as the joints named, their means the clip's */
+  const GValue *names = gst_structure_get_value (s, "joints");
+  const GValue *joint2d = gst_structure_get_value (s, "joint-err2d-px");
+  const GValue *joint3d = gst_structure_get_value (s, "joint-mpjpe-mm");
+  fail_unless (names && joint2d && joint3d);
+  const guint n = gst_value_array_get_size (names);
+  fail_unless_equals_int (n, 21);
+  fail_unless_equals_int (gst_value_array_get_size (joint2d), n);
+  fail_unless_equals_int (gst_value_array_get_size (joint3d), n);
+  double sum2d = 0, sum3d = 0, wrist3d = 0;
+  for (guint j = 0; j < n; j++) {
+    sum2d += g_value_get_double (gst_value_array_get_value (joint2d, j));
+    const double e3 = g_value_get_double (gst_value_array_get_value (joint3d, j));
+    sum3d += e3;
+    if (g_str_equal (g_value_get_string (gst_value_array_get_value (names, j)), "LeftHand"))
+      wrist3d = e3;
+  }
+  fail_unless (std::fabs (sum2d / n - err2d) < 1e-6, "joints' 2D mean %.4f, err2d %.4f", sum2d / n,
+      err2d);
+  fail_unless (std::fabs (sum3d / n - mpjpe) < 1e-6, "joints' 3D mean %.4f, mpjpe %.4f", sum3d / n,
+      mpjpe);
+  /* the root is aligned: its error is 0, a hand's is not */
+  fail_unless (g_value_get_double (gst_value_array_get_value (joint3d, 0)) < 1e-9);
+  fail_unless (wrist3d > 1.0, "LeftHand %.2f mm", wrist3d);
 }
 GST_END_TEST;
 
