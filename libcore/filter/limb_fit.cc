@@ -12,7 +12,7 @@
 namespace mocap {
 
 bool LimbFitOptions::Check() const {
-  return coarser >= 0 && prior_sigma > 0.0 && first_step > 0.0 && first_step < 1.0 && rounds >= 1 &&
+  return coarser >= 0 && prior_sigma > 0.0 && depth_prior_sigma > 0.0 && first_step > 0.0 && first_step < 1.0 && rounds >= 1 &&
          rounds <= 8 && passes >= 1 && passes <= 8 && inside_floor >= 0.0 && inside_floor <= 100.0 &&
          scan_directions >= 0 && scan_directions <= 72;
 }
@@ -283,6 +283,7 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
   }
   const double inv_2s2 = 0.5 / (likelihood_sigma * likelihood_sigma);
   const double inv_2p2 = 0.5 / (options_.prior_sigma * options_.prior_sigma);
+  const double inv_2d2 = 0.5 / (options_.depth_prior_sigma * options_.depth_prior_sigma);
   // the observing camera's centre in the tree's world
   const glm::vec3 eye =
       glm::vec3(glm::inverse(camera_.camFromWorld()) * glm::vec4(frame_.seen.toCanonical(glm::vec3(0.0f)), 1.0f));
@@ -325,9 +326,9 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
       skin(swung(th), limb.vertices);
       const double d = (inside + static_sum + rasterise(limb.triangles, false)) * frame_.normaliser;
       ++r.evaluations;
-      double prior = 0.0;
-      for (double v : th) prior += v * v;
-      return Try{d * d * inv_2s2 + prior * inv_2p2, d};
+      // axes 0 and 2 swing within the image, 1 and 3 in depth
+      const double prior = (th[0] * th[0] + th[2] * th[2]) * inv_2p2 + (th[1] * th[1] + th[3] * th[3]) * inv_2d2;
+      return Try{d * d * inv_2s2 + prior, d};
     };
     Try best = cost(theta);
     if (&limb == &limbs_.front() && !scan) r.distance_before = best.distance;

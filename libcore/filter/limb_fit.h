@@ -31,6 +31,12 @@ struct LimbFitOptions {
   /// cost (docs/benchmarks.md).
   int coarser = 1;
   double prior_sigma = 1.0;         ///< σ_θ (radians) of each swing around the tree's pose
+  /// ... but of a swing towards or away from the camera (swing_in_depth), which the silhouette
+  /// shows only as foreshortening: at 1 the fit swung spread arms forward to shorten them by a
+  /// few pixels, and the move recogniser lost transfigure's spread; at 0.4 the held-out clips
+  /// are as close in 2D (4.96 px against 4.94 over five seeds), 1.5 mm closer in 3D, and the
+  /// recogniser finds every move (docs/benchmarks.md).
+  double depth_prior_sigma = 0.4;
   double first_step = 0.3;          ///< radians; halved each round
   /// Three rounds (17°, 9°, 4°): as close as four (the fourth's 2° is below the level's
   /// pixel), in 3/4 of the tries (docs/benchmarks.md).

@@ -145,8 +145,9 @@ START_TEST(test_keeps_a_pose_that_fits) {
 END_TEST
 
 // Arms hanging by the body, the tree's pose 6–11° off each: fitted at treefilter's level (the
-// middle one), the hands come within 2 px. One coordinate pass a round leaves them 2–6 px off
-// here (a bone's best swing about one axis moves once the other has moved).
+// middle one), the hands come within 2.5 px (2.2 at worst, 1.3 before the swings in depth got
+// their tighter prior, LimbFitOptions::depth_prior_sigma). One coordinate pass a round leaves
+// them 2–6 px off here (a bone's best swing about one axis moves once the other has moved).
 START_TEST(test_fits_arms_hanging_by_the_body) {
   const int middle = 1;
   LimbFit fit(body(), camera());
@@ -161,7 +162,7 @@ START_TEST(test_fits_arms_hanging_by_the_body) {
       const Pose fitted = fit.fit(start, Placement{}, obs, middle, 0.005);
       for (const Joint hand : {Joint::LEFT_HAND, Joint::RIGHT_HAND}) {
         const double after = glm::length(jointPixel(fitted, hand) - jointPixel(truth, hand));
-        ck_assert_msg(after < 2.0, "arms %.2f rad out, %.2f off: %s %.1f px from the truth (%.1f before)", hang, off,
+        ck_assert_msg(after < 2.5, "arms %.2f rad out, %.2f off: %s %.1f px from the truth (%.1f before)", hang, off,
                       kJointNames[index(hand)].data(), after,
                       glm::length(jointPixel(start, hand) - jointPixel(truth, hand)));
       }
@@ -247,6 +248,35 @@ START_TEST(test_fits_a_body_seen_off_the_axis) {
 }
 END_TEST
 
+
+// Arms spread to the sides, the tree's pose 9° off within the image: fitted, the hands come back
+// within 1.5 px and keep their depth. A swing in depth shows only as foreshortening, and with
+// that swing's prior as wide as the others (LimbFitOptions::depth_prior_sigma 1) the fit drifted
+// the hands 33 mm forward or back for a pixel's gain; the move recogniser's features, which are
+// 3D, then lost transfigure's spread (docs/benchmarks.md).
+START_TEST(test_spread_arms_keep_their_depth) {
+  LimbFit fit(body(), camera());
+  for (const float out : {1.2f, 1.45f})
+    for (const float off : {0.15f, -0.15f}) {
+      Pose truth = Pose::rest(body().skeleton);
+      truth = swung(truth, Joint::LEFT_ARM, out);
+      truth = swung(truth, Joint::RIGHT_ARM, -out);
+      const Observation obs = observeMask(render(truth));
+      Pose start = swung(truth, Joint::LEFT_ARM, off);
+      start = swung(start, Joint::RIGHT_ARM, -off);
+      const Pose fitted = fit.fit(start, Placement{}, obs, 1, 0.005);
+      const JointTransforms a = forwardKinematics(body().skeleton, fitted);
+      const JointTransforms b = forwardKinematics(body().skeleton, truth);
+      for (const Joint hand : {Joint::LEFT_HAND, Joint::RIGHT_HAND}) {
+        const float depth = camera().toCamera(a.positions[index(hand)]).z - camera().toCamera(b.positions[index(hand)]).z;
+        const float px = glm::length(jointPixel(fitted, hand) - jointPixel(truth, hand));
+        ck_assert_msg(px < 1.5f && std::fabs(depth) < 10.0f, "arms %.2f rad out, %.2f off: %s %.2f px, %.0f mm in depth", out,
+                      off, kJointNames[index(hand)].data(), px, depth);
+      }
+    }
+}
+END_TEST
+
 START_TEST(test_rejects_bad_options) {
   LimbFitOptions bad;
   bad.prior_sigma = 0.0;
@@ -277,6 +307,7 @@ Suite* limbFitSuite() {
   tcase_add_test(tc, test_legs_swung_within_the_image);
   tcase_add_test(tc, test_fits_a_body_seen_off_the_axis);
   tcase_add_test(tc, test_rejects_bad_options);
+  tcase_add_test(tc, test_spread_arms_keep_their_depth);
   suite_add_tcase(s, tc);
   return s;
 }
