@@ -755,14 +755,14 @@ gst_tree_filter_class_init (GstTreeFilterClass * klass)
   g_object_class_install_property (gobject_class, PROP_FIT_LIMBS,
       g_param_spec_boolean ("fit-limbs", "Fit limbs",
           "Fit the estimate's arms and legs to the silhouette beyond the tree's poses: closer "
-          "joints (held-out clips 5.4 -> 4.9 px) for 1-2 ms a frame more "
+          "joints (held-out clips 5.43 -> 4.96 px) for 1-2 ms a frame more "
           "(docs/elements/treefilter.md)",
           kFilterDefaults.fit_limbs, playing));
   g_object_class_install_property (gobject_class, PROP_FIT_INTERVAL,
       g_param_spec_uint ("fit-interval", "Fit interval",
           "With fit-limbs, the full fit every this many frames; between, each limb only keeps "
-          "the last fit where that fits better than the tree's pose: 2 costs 60 % of the fit, 3 under half "
-          "(docs/elements/treefilter.md)", 1, 1000,
+          "the last fit where that fits better than the tree's pose: 2 costs 60 % of the fit, "
+          "3 under half (docs/elements/treefilter.md)", 1, 1000,
           (guint) kFilterDefaults.fit_interval, playing));
 
   gst_element_class_set_static_metadata (element_class,

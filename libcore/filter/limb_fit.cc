@@ -12,8 +12,8 @@
 namespace mocap {
 
 bool LimbFitOptions::Check() const {
-  return coarser >= 0 && prior_sigma > 0.0 && depth_prior_sigma > 0.0 && first_step > 0.0 && first_step < 1.0 && rounds >= 1 &&
-         rounds <= 8 && passes >= 1 && passes <= 8 && inside_floor >= 0.0 && inside_floor <= 100.0 &&
+  return coarser >= 0 && prior_sigma > 0.0 && depth_prior_sigma > 0.0 && first_step > 0.0 && first_step < 1.0 &&
+         rounds >= 1 && rounds <= 8 && passes >= 1 && passes <= 8 && inside_floor >= 0.0 && inside_floor <= 100.0 &&
          scan_directions >= 0 && scan_directions <= 72;
 }
 

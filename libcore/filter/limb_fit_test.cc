@@ -248,7 +248,6 @@ START_TEST(test_fits_a_body_seen_off_the_axis) {
 }
 END_TEST
 
-
 // Arms spread to the sides, the tree's pose 9° off within the image: fitted, the hands come back
 // within 1.5 px and keep their depth. A swing in depth shows only as foreshortening, and with
 // that swing's prior as wide as the others (LimbFitOptions::depth_prior_sigma 1) the fit drifted
@@ -284,6 +283,9 @@ START_TEST(test_rejects_bad_options) {
   LimbFitOptions negative_floor;
   negative_floor.inside_floor = -1.0;
   ck_assert(!negative_floor.Check());
+  LimbFitOptions no_depth_prior;
+  no_depth_prior.depth_prior_sigma = 0.0;
+  ck_assert(!no_depth_prior.Check());
   bool threw = false;
   try {
     LimbFit fit(body(), camera(), bad);

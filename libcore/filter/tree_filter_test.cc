@@ -169,6 +169,9 @@ START_TEST(test_fit_interval_carries_the_fit_between) {
       glm::normalize(glm::angleAxis(0.6f, glm::vec3(0.0f, 0.0f, 1.0f)) * pose.rotations[static_cast<int>(Joint::LEFT_ARM)]);
   const Observation seen = observeMask(render(pose, renderer));
   std::array<glm::vec2, kNumJoints> last{};
+  FilterOptions never = options;
+  never.fit_interval = 0;
+  ck_assert(!never.Check());
   TreeFilter every(f.tree, f.body.skeleton, options);
   options.fit_interval = 3;
   TreeFilter third(f.tree, f.body.skeleton, options);
