@@ -40,9 +40,15 @@ struct JointTransforms {
 /// Forward kinematics: rotation[j] = rotation[parent]·local[j];
 /// position[j] = position[parent] + rotation[parent]·(rest[j] − rest[parent]).
 JointTransforms forwardKinematics(const RestSkeleton& skeleton, const Pose& pose);
+/// The same for joint `j` > 0 alone, its parent's transform in `transforms` already: after a
+/// change of the pose below some joint, that joint and the joints under it, parents first,
+/// give what forwardKinematics would.
+void forwardKinematicsJoint(const RestSkeleton& skeleton, const Pose& pose, int j, JointTransforms& transforms);
 
 /// Linear-blend-skinning matrices: world_from_rest of each joint, T(position)·R(rotation)·T(−rest).
 std::array<glm::mat4, kNumJoints> skinningMatrices(const RestSkeleton& skeleton,
                                                    const JointTransforms& transforms);
+/// The same for joint `j` alone.
+glm::mat4 skinningMatrix(const RestSkeleton& skeleton, const JointTransforms& transforms, int j);
 
 }  // namespace mocap

@@ -49,11 +49,38 @@ START_TEST(test_rotations_compose_down_the_chain) {
 }
 END_TEST
 
+// After a change below the left shoulder, that joint and those under it made again, parents
+// first (forwardKinematicsJoint, skinningMatrix), are what the whole chain gives, to the bit.
+START_TEST(test_part_of_the_chain_made_again) {
+  const RestSkeleton s = straightSkeleton();
+  Pose pose = Pose::rest(s);
+  pose.rotations[index(Joint::SPINE)] = glm::angleAxis(0.3f, glm::normalize(glm::vec3(1, 2, 0)));
+  JointTransforms part = forwardKinematics(s, pose);
+  std::array<glm::mat4, kNumJoints> matrices = skinningMatrices(s, part);
+  pose.rotations[index(Joint::LEFT_ARM)] = glm::angleAxis(0.7f, glm::normalize(glm::vec3(0, 1, 1)));
+  pose.rotations[index(Joint::LEFT_FORE_ARM)] = glm::angleAxis(-0.4f, glm::vec3(1, 0, 0));
+  for (const Joint j : {Joint::LEFT_ARM, Joint::LEFT_FORE_ARM, Joint::LEFT_HAND, Joint::LEFT_FINGER_BASE,
+                        Joint::LEFT_HAND_FINGER1}) {
+    forwardKinematicsJoint(s, pose, index(j), part);
+    matrices[index(j)] = skinningMatrix(s, part, index(j));
+  }
+  const JointTransforms whole = forwardKinematics(s, pose);
+  const std::array<glm::mat4, kNumJoints> whole_matrices = skinningMatrices(s, whole);
+  for (int j = 0; j < kNumJoints; ++j) {
+    ck_assert(part.positions[j] == whole.positions[j]);
+    ck_assert(part.rotations[j] == whole.rotations[j]);
+    ck_assert(matrices[j] == whole_matrices[j]);
+  }
+  ck_assert(!near(whole.positions[index(Joint::LEFT_HAND)], forwardKinematics(s, Pose::rest(s)).positions[index(Joint::LEFT_HAND)]));
+}
+END_TEST
+
 static Suite* pose_suite(void) {
   Suite* s = suite_create("pose");
   TCase* tc = tcase_create("kinematics");
   tcase_add_test(tc, test_rest_pose_reproduces_rest_skeleton);
   tcase_add_test(tc, test_rotations_compose_down_the_chain);
+  tcase_add_test(tc, test_part_of_the_chain_made_again);
   suite_add_tcase(s, tc);
   return s;
 }

@@ -45,6 +45,8 @@ LimbFit::LimbFit(const BodyModel& body, const Camera& camera, const LimbFitOptio
     limb.lower = index(chains[l][1]);
     limb.end = index(chains[l][2]);
     limb.leg = chains[l][0] == Joint::LEFT_UP_LEG || chains[l][0] == Joint::RIGHT_UP_LEG;
+    for (int j = 0; j < kNumJoints; ++j)
+      if (descends(j, limb.upper)) limb.joints.push_back(j);
     std::vector<bool> moved(n, false);
     for (std::size_t v = 0; v < n; ++v)
       for (int k = 0; k < 4; ++k)
@@ -130,6 +132,20 @@ void LimbFit::begin(const Pose& pose, const Placement& placement, const Observat
 void LimbFit::skin(const Pose& pose, const std::vector<std::uint32_t>& vertices) {
   skinVertices(body_, skinningMatrices(body_.skeleton, forwardKinematics(body_.skeleton, pose)), vertices, world_);
   project(vertices);
+}
+
+void LimbFit::beginLimb(const JointTransforms& transforms) {
+  limb_transforms_ = transforms;
+  limb_skinning_ = skinningMatrices(body_.skeleton, transforms);
+}
+
+void LimbFit::skinLimb(const Pose& pose, const Limb& limb) {
+  for (const int j : limb.joints) {
+    forwardKinematicsJoint(body_.skeleton, pose, j, limb_transforms_);
+    limb_skinning_[j] = skinningMatrix(body_.skeleton, limb_transforms_, j);
+  }
+  skinVertices(body_, limb_skinning_, limb.vertices, world_);
+  project(limb.vertices);
 }
 
 void LimbFit::project(const std::vector<std::uint32_t>& vertices) {
@@ -293,6 +309,7 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
     const bool in_depth = limb.leg ? options_.swing_legs_in_depth : options_.swing_in_depth;
     const double static_sum = drawStatic(limb.others);
     const JointTransforms t = forwardKinematics(body_.skeleton, pose);
+    beginLimb(t);
     const glm::quat wp = t.rotations[kJointParents[limb.upper]], wu = t.rotations[limb.upper];
     const glm::quat lu = pose.rotations[limb.upper], ll = pose.rotations[limb.lower];
     // Two axes a bone: the line of sight (a swing within the image) and the one across both
@@ -323,7 +340,7 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
       double cost, distance;
     };
     const auto cost = [&](const std::array<double, 4>& th) {
-      skin(swung(th), limb.vertices);
+      skinLimb(swung(th), limb);
       const double d = (inside + static_sum + rasterise(limb.triangles, false)) * frame_.normaliser;
       ++r.evaluations;
       // axes 0 and 2 swing within the image, 1 and 3 in depth
@@ -376,7 +393,7 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
     }
     // keep the best swing, and the limb's vertices there for the next limb's static mask
     pose = swung(theta);
-    skin(pose, limb.vertices);
+    skinLimb(pose, limb);
     r.distance_after = best.distance;
   };
   for (const Limb& limb : limbs_) fitLimb(limb, false);

@@ -114,6 +114,7 @@ class LimbFit {
     std::vector<std::uint32_t> vertices;    // moved by the limb's joints
     std::vector<std::uint32_t> triangles;   // with a vertex moved
     std::vector<std::uint32_t> others;      // the other limbs' triangles (the rest is core_)
+    std::vector<int> joints;                // `upper` and the joints under it, parents first
   };
   // The frame being fitted: the observed level and the map onto its pixels.
   struct Frame {
@@ -132,6 +133,10 @@ class LimbFit {
   // `triangles` over them; returns the sum of all it covers.
   double drawStatic(const std::vector<std::uint32_t>& triangles);
   void skin(const Pose& pose, const std::vector<std::uint32_t>& vertices);
+  // skin() for a pose that differs from the one beginLimb() was given only in `limb`'s joints:
+  // the forward kinematics and skinning matrices of those joints alone are made again.
+  void beginLimb(const JointTransforms& transforms);
+  void skinLimb(const Pose& pose, const Limb& limb);
   void clearStatic();
   // The distance of the whole body as skinned and projected now (the frame begun).
   double drawnDistance();
@@ -144,6 +149,8 @@ class LimbFit {
   std::vector<std::uint32_t> core_triangles_;  // with no vertex any limb moves
   Frame frame_;
   std::vector<glm::vec3> world_;    // skinned vertices
+  JointTransforms limb_transforms_;                    // skinLimb's pose's
+  std::array<glm::mat4, kNumJoints> limb_skinning_{};  // and its skinning matrices
   std::vector<glm::vec2> pixels_;   // and where they are on the level
   // The level grown by half its size on each side (a body beyond it still costs or is free).
   cv::Size level_size_;  // the grids' level
