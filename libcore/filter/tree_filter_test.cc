@@ -88,6 +88,15 @@ double meanError(const std::array<glm::vec2, kNumJoints>& a, const std::array<gl
   return sum / n;
 }
 
+// A pose of the tree with its left arm raised further than the tree has it: what fit-limbs
+// moves the estimate towards.
+Pose armRaisedBeyondTheTree() {
+  Pose pose = fixture().tree.pose(fixture().tree.level(2).first_node + 7);
+  const int arm = static_cast<int>(Joint::LEFT_ARM);
+  pose.rotations[arm] = glm::normalize(glm::angleAxis(0.6f, glm::vec3(0.0f, 0.0f, 1.0f)) * pose.rotations[arm]);
+  return pose;
+}
+
 }  // namespace
 
 // From scratch (no prior), the filter finds the poses the tree holds, wherever the person
@@ -132,11 +141,7 @@ START_TEST(test_fit_starts_afresh_after_a_frame_with_no_pose) {
   Renderer renderer;
   FilterOptions options;
   options.fit_limbs = true;
-  // a pose of the tree with its left arm raised further than the tree has it
-  Pose pose = f.tree.pose(f.tree.level(2).first_node + 7);
-  pose.rotations[static_cast<int>(Joint::LEFT_ARM)] =
-      glm::normalize(glm::angleAxis(0.6f, glm::vec3(0.0f, 0.0f, 1.0f)) * pose.rotations[static_cast<int>(Joint::LEFT_ARM)]);
-  const Observation seen = observeMask(render(pose, renderer));
+  const Observation seen = observeMask(render(armRaisedBeyondTheTree(), renderer));
   const Observation empty = observeMask(cv::Mat(240, 320, CV_8U, cv::Scalar(0)));
   TreeFilter followed(f.tree, f.body.skeleton, options), fresh(f.tree, f.body.skeleton, options);
   followed.setBody(f.body);
@@ -163,11 +168,7 @@ START_TEST(test_fit_interval_carries_the_fit_between) {
   Renderer renderer;
   FilterOptions options;
   options.fit_limbs = true;
-  // a pose of the tree with its left arm raised further than the tree has it
-  Pose pose = f.tree.pose(f.tree.level(2).first_node + 7);
-  pose.rotations[static_cast<int>(Joint::LEFT_ARM)] =
-      glm::normalize(glm::angleAxis(0.6f, glm::vec3(0.0f, 0.0f, 1.0f)) * pose.rotations[static_cast<int>(Joint::LEFT_ARM)]);
-  const Observation seen = observeMask(render(pose, renderer));
+  const Observation seen = observeMask(render(armRaisedBeyondTheTree(), renderer));
   std::array<glm::vec2, kNumJoints> last{};
   FilterOptions never = options;
   never.fit_interval = 0;
