@@ -1,5 +1,7 @@
 #include "observation.h"
 
+#include <algorithm>
+
 #include <opencv2/imgproc.hpp>
 
 namespace mocap {
@@ -80,6 +82,26 @@ void ObservedLevel::assign(const cv::Mat& mask, const cv::Mat& weight, const cv:
     consider(width_ - 1, y);
   }
   outside_weight_ = edge > 0.0f ? edge : 1.0f;
+}
+
+double spanBeyondLevel(const ObservedLevel& level, int v0, int v1, int u0, int u1, double* outside_pixels) {
+  const int w = level.width(), h = level.height();
+  const int above = level.chargedAbove(), below = level.chargedBelow();
+  const int left = level.chargedLeft(), right = level.chargedRight();
+  const int cu0 = std::max(u0, 0), cu1 = std::min(u1, w);
+  const int cv0 = std::max(v0, 0), cv1 = std::min(v1, h);
+  // the span's pixels left and right of the level, and its rows above, within and below it
+  const int length = u1 - u0;
+  const int beyond_left = std::clamp(-u0, 0, length), beyond_right = std::clamp(u1 - w, 0, length);
+  const int rows_in = std::max(0, cv1 - cv0);
+  const int charged_length = length - (1 - left) * beyond_left - (1 - right) * beyond_right;
+  *outside_pixels +=
+      (above * std::clamp(-v0, 0, v1 - v0) + below * std::clamp(v1 - std::max(v0, h), 0, v1 - v0)) * charged_length +
+      rows_in * (left * beyond_left + right * beyond_right);
+  double sum = 0.0;
+  if (cu1 > cu0)
+    for (int v = cv0; v < cv1; ++v) sum += level.rowSum(v, cu0, cu1);
+  return sum;
 }
 
 Observation observeMask(const cv::Mat& mask, const PyramidOptions& options) {

@@ -135,13 +135,21 @@ struct LevelMap {
 /// tree level, mapped onto `level` by `map`: the normalised weighted XOR of eq. 4-7. `for_each`
 /// calls its argument with (row, x0, x1) for every run of the model silhouette. Always inlined,
 /// like the span decoder it is used with (tree/span_code.h), into its caller.
+/// @brief The part of mappedDistance for a run of observed rows [v0, v1) and columns [u0, u1)
+/// that reaches beyond `level`: returns the sum over the pixels within it, and adds to
+/// `*outside_pixels` the charged pixels beyond it. Out of line: the runs within the level, nearly
+/// all of them, keep mappedDistance's loop small enough to be inlined into its caller.
+double spanBeyondLevel(const ObservedLevel& level, int v0, int v1, int u0, int u1, double* outside_pixels);
+
+/// @brief Σ_k w(k)·[S_i(k) ≠ S_m(k)] / |W| for a model silhouette given as spans of rows at a
+/// tree level, mapped onto `level` by `map`: the normalised weighted XOR of eq. 4-7. `for_each`
+/// calls its argument with (row, x0, x1) for every run of the model silhouette. Always inlined,
+/// like the span decoder it is used with (tree/span_code.h), into its caller.
 template <class ForEachSpan>
 MOCAP_SPANCODE_INLINE double mappedDistance(const ObservedLevel& level, const LevelMap& map, ForEachSpan&& for_each) {
   double sum = level.insideSum();
   double outside_pixels = 0.0;  // beyond an edge in the frame
   const int w = level.width(), h = level.height();
-  const int above = level.chargedAbove(), below = level.chargedBelow();
-  const int left = level.chargedLeft(), right = level.chargedRight();
   // Tree pixel u covers [u − ½, u + ½); an observed pixel belongs to the model when its centre
   // falls inside: the observed pixels c with ax·(u − ½) + bx ≤ c < ax·(u + ½) + bx, i.e.
   // c from ceil(ax·(u − ½) + bx).
@@ -156,18 +164,7 @@ MOCAP_SPANCODE_INLINE double mappedDistance(const ObservedLevel& level, const Le
       for (int v = v0; v < v1; ++v) sum += level.rowSum(v, u0, u1);
       return;
     }
-    const int cu0 = std::max(u0, 0), cu1 = std::min(u1, w);
-    const int cv0 = std::max(v0, 0), cv1 = std::min(v1, h);
-    // the span's pixels left and right of the level, and its rows above, within and below it
-    const int length = u1 - u0;
-    const int beyond_left = std::clamp(-u0, 0, length), beyond_right = std::clamp(u1 - w, 0, length);
-    const int rows_in = std::max(0, cv1 - cv0);
-    const int charged_length = length - (1 - left) * beyond_left - (1 - right) * beyond_right;
-    outside_pixels += (above * std::clamp(-v0, 0, v1 - v0) + below * std::clamp(v1 - std::max(v0, h), 0, v1 - v0)) *
-                          charged_length +
-                      rows_in * (left * beyond_left + right * beyond_right);
-    if (cu1 > cu0)
-      for (int v = cv0; v < cv1; ++v) sum += level.rowSum(v, cu0, cu1);
+    sum += spanBeyondLevel(level, v0, v1, u0, u1, &outside_pixels);
   });
   sum += outside_pixels * level.outsideWeight();
   return sum / (static_cast<double>(w) * h);
