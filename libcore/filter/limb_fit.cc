@@ -400,7 +400,8 @@ Pose LimbFit::fit(const Pose& start, const Placement& placement, const Observati
   // A second sweep: each limb tried all round, and searched again from a direction that fits
   // better (its prior now around the first sweep's fit).
   if (options_.scan_directions > 0)
-    for (const Limb& limb : limbs_) fitLimb(limb, true);
+    for (const Limb& limb : limbs_)
+      if (!limb.leg || options_.scan_legs) fitLimb(limb, true);
   if (result) *result = r;
   return pose;
 }

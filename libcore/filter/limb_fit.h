@@ -50,12 +50,17 @@ struct LimbFitOptions {
   /// fit left the arms there. With the floor, each pixel it leaves uncovered costs as much as
   /// spilling two pixels outside. 0 is eq. 7 as the tree's search has it.
   double inside_floor = 2.0;
-  /// After the search a second sweep: each limb's upper bone is tried at `scan_directions`
-  /// directions round the line of sight (the limb straight on from it), and searched again from
-  /// one that fits better than where the limb is — a limb further from the tree's than the
-  /// search's steps reach (an arm raised where it is spread: limb_fit_test). 0: no second sweep.
-  /// Eight cost some 30 tries a frame (docs/benchmarks.md).
+  /// After the search a second sweep: each arm's upper bone (and each leg's, with `scan_legs`) is
+  /// tried at `scan_directions` directions round the line of sight (the limb straight on from
+  /// it), and searched again from one that fits better than where the limb is — a limb further
+  /// from the tree's than the search's steps reach (an arm raised where it is spread:
+  /// limb_fit_test). 0: no second sweep.
+  /// Eight cost 16 tries a frame, the two arms' (docs/benchmarks.md).
   int scan_directions = 8;
+  /// The second sweep for the legs too. Off: on the held-out clips it never found a leg (the
+  /// same poses to the digit over five seeds without it), and the legs, big in the image, are
+  /// the dearer tries: without theirs the fit's instructions are 15 % fewer (docs/benchmarks.md).
+  bool scan_legs = false;
   /// Also swing each bone of the arms towards or away from the camera (what its foreshortening
   /// shows), not only within the image: on the held-out clips 0.29 px closer in 2D where within
   /// the image alone gives 0.11, at twice the cost, and 1.7 mm further in 3D (the silhouette does

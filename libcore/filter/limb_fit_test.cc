@@ -194,6 +194,22 @@ START_TEST(test_scan_finds_a_limb_far_off) {
 }
 END_TEST
 
+// The second sweep is for the arms: the legs are not scanned unless asked for
+// (LimbFitOptions::scan_legs), each leg's scan costing scan_directions tries.
+START_TEST(test_legs_not_scanned) {
+  const Pose truth = spreadPose();
+  const Observation obs = observeMask(render(truth));
+  const int middle = 1;
+  LimbFitOptions legs;
+  legs.scan_legs = true;
+  LimbFit arms_only(body(), camera()), all(body(), camera(), legs);
+  LimbFitResult a, b;
+  arms_only.fit(truth, Placement{}, obs, middle, 0.005, &a);
+  all.fit(truth, Placement{}, obs, middle, 0.005, &b);
+  ck_assert_int_eq(b.evaluations - a.evaluations, 2 * legs.scan_directions);
+}
+END_TEST
+
 // The last frame's fit had the left arm right and the right arm wrong; the tree's pose this
 // frame has the left arm far off and the right arm right: each limb is taken from where it fits
 // the silhouette better, so the left arm from the last fit, the rest from the tree's pose.
@@ -305,6 +321,7 @@ Suite* limbFitSuite() {
   tcase_add_test(tc, test_keeps_a_pose_that_fits);
   tcase_add_test(tc, test_fits_arms_hanging_by_the_body);
   tcase_add_test(tc, test_scan_finds_a_limb_far_off);
+  tcase_add_test(tc, test_legs_not_scanned);
   tcase_add_test(tc, test_carries_the_limbs_that_fit_better);
   tcase_add_test(tc, test_legs_swung_within_the_image);
   tcase_add_test(tc, test_fits_a_body_seen_off_the_axis);
