@@ -131,10 +131,6 @@ struct LevelMap {
                        const Observation& observation, int level);
 };
 
-/// @brief Σ_k w(k)·[S_i(k) ≠ S_m(k)] / |W| for a model silhouette given as spans of rows at a
-/// tree level, mapped onto `level` by `map`: the normalised weighted XOR of eq. 4-7. `for_each`
-/// calls its argument with (row, x0, x1) for every run of the model silhouette. Always inlined,
-/// like the span decoder it is used with (tree/span_code.h), into its caller.
 /// @brief The part of mappedDistance for a run of observed rows [v0, v1) and columns [u0, u1)
 /// that reaches beyond `level`: returns the sum over the pixels within it, and adds to
 /// `*outside_pixels` the charged pixels beyond it. Out of line: the runs within the level, nearly
