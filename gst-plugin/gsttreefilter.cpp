@@ -643,6 +643,10 @@ gst_tree_filter_transform_frame_ip (GstVideoFilter * filter, GstVideoFrame * fra
   try {
     for (const auto & track : state->tracks) {
       track->filter->setOptions (options);
+      /* no silhouettes while bgsubtract (re)learns the background, e.g. after the input's size
+       * changed: the track from before the gap says nothing about after it, detect afresh */
+      if (!ready)
+        track->filter->reset ();
       track->estimate = ready ? track->filter->step (observation, &track->hidden) :
           mocap::Estimate ();
       /* eq. 9's hidden parts, of the tree's pose (the one the particles carry, not the fitted

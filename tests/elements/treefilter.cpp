@@ -340,6 +340,72 @@ GST_START_TEST (test_body_auto_chooses_the_body)
 }
 GST_END_TEST;
 
+/* The input's size changes mid-stream (320x240 -> 640x480): bgsubtract relearns the background,
+ * and treefilter, which has no silhouettes while it does, detects the person afresh once it has
+ * them again — a track from before the gap says nothing about after it — and tracks on. */
+GST_START_TEST (test_resolution_change_detects_afresh)
+{
+  const int kNoPose = GST_MOCAP_TRACKING_LOST + 1;
+  const std::string desc = "mocapsrc motion=\"" + data_path ("motions/cmu/13_29.bvh") +
+      "\" lead-in=1 background=scene num-buffers=150 ! video/x-raw,width=320,height=240,"
+      "framerate=30/1 ! videoscale ! capsfilter name=size caps=video/x-raw,width=320,height=240 "
+      "! bgsubtract learn-frames=25 ! silpyramid ! treefilter tree=\"" + tree_path () +
+      "\" ! appsink name=sink sync=false";
+  GError *error = NULL;
+  GstElement *pipeline = gst_parse_launch (desc.c_str (), &error);
+  fail_unless (pipeline != NULL, "%s", error ? error->message : "");
+  GstElement *sink = gst_bin_get_by_name (GST_BIN (pipeline), "sink");
+  GstElement *size = gst_bin_get_by_name (GST_BIN (pipeline), "size");
+  fail_unless (gst_element_set_state (pipeline, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+  /* each frame's state, at each size; GST_MOCAP_TRACKING_LOST + 1 for a frame with no pose */
+  std::vector<int> before, after;
+  guint pulled = 0;
+  while (GstSample *sample = gst_app_sink_pull_sample (GST_APP_SINK (sink))) {
+    const GstMocapPoseMeta *m = estimate (sample);
+    fail_unless (m != NULL, "frame %u has no pose meta", pulled);
+    (m->frame_width == 640 ? after : before).push_back (m->node_id == GST_MOCAP_NO_NODE ?
+        kNoPose : (int) m->state);
+    if (m->frame_width == 640) {
+      fail_unless_equals_int (m->frame_height, 480);
+      for (int j = 0; j < GST_MOCAP_N_JOINTS && m->state == GST_MOCAP_TRACKING_TRACKING; j++)
+        fail_unless (m->joints_2d[j][0] > 0 && m->joints_2d[j][0] < 640 &&
+            m->joints_2d[j][1] > 0 && m->joints_2d[j][1] < 480, "joint %d at %f, %f", j,
+            m->joints_2d[j][0], m->joints_2d[j][1]);
+    }
+    gst_sample_unref (sample);
+    if (++pulled == 70) {
+      GstCaps *bigger = gst_caps_from_string ("video/x-raw,width=640,height=480");
+      g_object_set (size, "caps", bigger, NULL);
+      gst_caps_unref (bigger);
+    }
+  }
+  gst_element_set_state (pipeline, GST_STATE_NULL);
+  gst_object_unref (size);
+  gst_object_unref (sink);
+  gst_object_unref (pipeline);
+  fail_unless_equals_int (before.size () + after.size (), 150);
+  fail_unless (!before.empty () && before.back () == GST_MOCAP_TRACKING_TRACKING,
+      "not tracking before the change");
+  fail_unless (after.size () > 60, "%zu frames at 640x480", after.size ());
+  /* bgsubtract's 25 frames of learning, then a detection (initialising), then the track */
+  size_t first_posed = 0;
+  while (first_posed < after.size () && after[first_posed] == kNoPose)
+    first_posed++;
+  fail_unless (first_posed >= 25, "a pose %zu frames after the change, while relearning",
+      first_posed);
+  fail_unless (first_posed < after.size () &&
+      after[first_posed] == GST_MOCAP_TRACKING_INITIALISING,
+      "the first pose after relearning is %s, not a fresh detection",
+      first_posed < after.size () ?
+      gst_mocap_tracking_state_get_name ((GstMocapTrackingState) after[first_posed]) : "missing");
+  guint tracking = 0;
+  for (size_t i = first_posed; i < after.size (); i++)
+    tracking += after[i] == GST_MOCAP_TRACKING_TRACKING;
+  fail_unless (tracking + 10 >= after.size () - first_posed, "tracking in %u of %zu frames",
+      tracking, after.size () - first_posed);
+}
+GST_END_TEST;
+
 /* Bad input: each a GST_ELEMENT_ERROR that says what to do. */
 GST_START_TEST (test_bad_input)
 {
@@ -410,6 +476,7 @@ treefilter_suite (void)
   tcase_add_test (tc, test_pose_messages);
   tcase_add_test (tc, test_fit_limbs_brings_the_joints_closer);
   tcase_add_test (tc, test_bad_input);
+  tcase_add_test (tc, test_resolution_change_detects_afresh);
   tcase_add_test (tc, test_body_auto_chooses_the_body);
   return s;
 }
