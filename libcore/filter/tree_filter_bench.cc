@@ -157,6 +157,7 @@ struct FloorSums {
   double floor_3d = 0, floor_2d = 0, floor_3d_of_2d = 0;
   double tracked_distance = 0, nearest_distance = 0, best_leaf_distance = 0, best_leaf_2d = 0;
   double drawn_estimate = 0, drawn_truth = 0;
+  double own_3d = 0, truth_torso_3d = 0, truth_torso_legs_3d = 0;
   std::array<double, kNumJoints> joint_3d{};
 };
 
@@ -209,6 +210,25 @@ void addFloorFrame(const Estimate& e, const Frame& frame, const Observation& obs
   for (int j : evaluated) turned.push_back(turn * (world.positions[j] - world.positions[0]));
   fs.turned_3d += rootAlignedError(turned.data(), frame);
   fs.heading_off_deg += std::abs(glm::degrees(std::remainder(off, glm::two_pi<float>())));
+  // The 3D error were the torso known — the root's rotation and the spine's, neck's and head's,
+  // what a silhouette seen from the front shows least (their lean towards or away from the
+  // camera) — on the estimate's limbs; and were the legs known too.
+  const auto error3d = [&](const Pose& pose) {
+    const JointTransforms t = forwardKinematics(skeleton, pose);
+    std::vector<glm::vec3> rel;
+    for (int j : evaluated) rel.push_back(t.positions[j] - t.positions[0]);
+    return rootAlignedError(rel.data(), frame);
+  };
+  Pose known = e.pose;
+  for (const Joint j : {Joint::HIPS, Joint::LOWER_BACK, Joint::SPINE, Joint::SPINE1, Joint::NECK, Joint::NECK1,
+                        Joint::HEAD, Joint::LEFT_SHOULDER, Joint::RIGHT_SHOULDER})
+    known.rotations[index(j)] = frame.truth_pose.rotations[index(j)];
+  fs.own_3d += error3d(e.pose);
+  fs.truth_torso_3d += error3d(known);
+  for (const Joint j : {Joint::LEFT_UP_LEG, Joint::LEFT_LEG, Joint::LEFT_FOOT, Joint::RIGHT_UP_LEG, Joint::RIGHT_LEG,
+                        Joint::RIGHT_FOOT})
+    known.rotations[index(j)] = frame.truth_pose.rotations[index(j)];
+  fs.truth_torso_legs_3d += error3d(known);
 
   const FloorFrame f = treeFloor(members, frame, camera);
   fs.floor_3d += f.err3d_mm;
@@ -460,6 +480,9 @@ int run(int argc, char** argv) {
                 "roots), %zu leaf members:\n", fs.frames, members.node.size());
     std::printf("  the estimate: 2D %.2f px, 3D %.1f mm; turned to the truth's heading %.1f mm (it is %.1f deg off)\n",
                 fs.tracked_2d / k, fs.tracked_3d / k, fs.turned_3d / k, fs.heading_off_deg / k);
+    std::printf("  the estimate's limbs on the truth's torso (root, spine, neck, head): 3D %.1f mm, with the truth's "
+                "legs too %.1f mm (the estimate's own, computed the same way: %.1f mm)\n",
+                fs.truth_torso_3d / k, fs.truth_torso_legs_3d / k, fs.own_3d / k);
     std::printf("  the member nearest in 3D: %.1f mm\n", fs.floor_3d / k);
     std::printf("  the member nearest in the image: 2D %.2f px, 3D %.1f mm\n", fs.floor_2d / k, fs.floor_3d_of_2d / k);
     std::printf("  silhouette distance (the tree's leaves, as the search has it): the estimate's %.4f; the leaf of the "
