@@ -210,9 +210,9 @@ void addFloorFrame(const Estimate& e, const Frame& frame, const Observation& obs
   for (int j : evaluated) turned.push_back(turn * (world.positions[j] - world.positions[0]));
   fs.turned_3d += rootAlignedError(turned.data(), frame);
   fs.heading_off_deg += std::abs(glm::degrees(std::remainder(off, glm::two_pi<float>())));
-  // The 3D error were the torso known — the root's rotation and the spine's, neck's and head's,
-  // what a silhouette seen from the front shows least (their lean towards or away from the
-  // camera) — on the estimate's limbs; and were the legs known too.
+  // The 3D error were the torso known — the root's rotation and the spine's, neck's, head's and
+  // shoulders', what a silhouette seen from the front shows least (their lean towards or away
+  // from the camera) — on the estimate's limbs; and were the legs known too.
   const auto error3d = [&](const Pose& pose) {
     const JointTransforms t = forwardKinematics(skeleton, pose);
     std::vector<glm::vec3> rel;
@@ -480,7 +480,7 @@ int run(int argc, char** argv) {
                 "roots), %zu leaf members:\n", fs.frames, members.node.size());
     std::printf("  the estimate: 2D %.2f px, 3D %.1f mm; turned to the truth's heading %.1f mm (it is %.1f deg off)\n",
                 fs.tracked_2d / k, fs.tracked_3d / k, fs.turned_3d / k, fs.heading_off_deg / k);
-    std::printf("  the estimate's limbs on the truth's torso (root, spine, neck, head): 3D %.1f mm, with the truth's "
+    std::printf("  the estimate's limbs on the truth's torso (root, spine, neck, head, shoulders): 3D %.1f mm, with the truth's "
                 "legs too %.1f mm (the estimate's own, computed the same way: %.1f mm)\n",
                 fs.truth_torso_3d / k, fs.truth_torso_legs_3d / k, fs.own_3d / k);
     std::printf("  the member nearest in 3D: %.1f mm\n", fs.floor_3d / k);
