@@ -258,9 +258,7 @@ Pose LimbFit::carryLimbs(const Pose& start, const Pose& last, const Placement& p
   // One frame set-up for all the drawings (the root, and so the view, is the same in each);
   // each limb carried moves only its own vertices.
   Pose pose = start;
-  begin(pose, placement, obs, level);
-  skin(pose, all_vertices_);
-  double best = drawnDistance();
+  double best = distance(pose, placement, obs, level);
   int draws = 1;
   for (const Limb& limb : limbs_) {
     Pose carried = pose;
